@@ -1,0 +1,33 @@
+"""The FastAPI application: one origin for the REST API, the web page and the live view.
+
+Routers live in their own modules; `create_app` composes them.
+"""
+
+from __future__ import annotations
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+
+from server import __version__
+
+
+def create_app() -> FastAPI:
+    app = FastAPI(
+        title="Juggling Studio",
+        version=__version__,
+        description="Siteswap planning, catch-and-throw optimization and MuJoCo juggling.",
+    )
+
+    @app.exception_handler(RequestValidationError)
+    async def _validation_error(_: Request, exc: RequestValidationError) -> JSONResponse:
+        problems = "; ".join(
+            f"{'.'.join(str(p) for p in err.get('loc', ()))}: {err.get('msg')}" for err in exc.errors()
+        )
+        return JSONResponse(status_code=422, content={"detail": problems})
+
+    @app.get("/api/health")
+    def health() -> dict:
+        return {"status": "ok", "version": __version__}
+
+    return app

@@ -1,0 +1,58 @@
+"""The `juggling-studio` console command.
+
+Each command group lives in its own module with a `register(commands, bench)` function that adds
+its sub-parsers; a sub-parser sets `func` (called with the parsed args, returns the exit status).
+Bad input exits with status 2 and the explanation on stderr, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import Sequence
+
+COMMAND_MODULES = (
+    "server.cli.siteswap_commands",
+    "server.cli.planner_commands",
+    "server.cli.sim_commands",
+    "server.cli.serve_command",
+)
+
+
+class UsageError(Exception):
+    """Raised by a command for bad input: printed to stderr, exit status 2."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="juggling-studio",
+        description="Plan, simulate and watch robot toss juggling of vanilla siteswaps.",
+    )
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    bench_parser = commands.add_parser("bench", help="benchmarks that print figures")
+    bench = bench_parser.add_subparsers(dest="target", metavar="TARGET")
+    bench_parser.set_defaults(func=lambda args: (bench_parser.print_help(), 2)[1])
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(commands, bench)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except UsageError as exc:
+        print(f"juggling-studio {args.command}: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

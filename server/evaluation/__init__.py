@@ -1,0 +1,1 @@
+"""Evaluation: campaigns over patterns, transitions and walks; result storage; plots."""

@@ -1,0 +1,29 @@
+"""Where the studio keeps its files: one home folder, never a path taken from a request.
+
+`JUGGLING_STUDIO_HOME` overrides the default `~/.juggling-studio` (tests point it at a tmp dir).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+
+def studio_home() -> Path:
+    home = Path(os.environ.get("JUGGLING_STUDIO_HOME", Path.home() / ".juggling-studio"))
+    home.mkdir(parents=True, exist_ok=True)
+    return home
+
+
+def cache_dir() -> Path:
+    """Compiled CasADi functions and solution libraries (safe to delete)."""
+    path = studio_home() / "cache"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def results_dir() -> Path:
+    """Run results (JSON, written atomically) and the runs database."""
+    path = studio_home() / "results"
+    path.mkdir(parents=True, exist_ok=True)
+    return path

@@ -1,0 +1,1 @@
+"""MuJoCo juggling: controller, ball tracking, catch and drop counting, runs."""
