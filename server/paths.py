@@ -1,6 +1,8 @@
 """Where the studio keeps its files: one home folder, never a path taken from a request.
 
 `JUGGLING_STUDIO_HOME` overrides the default `~/.juggling-studio` (tests point it at a tmp dir).
+The compile cache is separate (`JUGGLING_STUDIO_CACHE`, default `~/.cache/juggling-studio`) so that a
+fresh studio home, as every test server gets, does not recompile the planner's functions.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ def studio_home() -> Path:
 
 def cache_dir() -> Path:
     """Compiled CasADi functions and solution libraries (safe to delete)."""
-    path = studio_home() / "cache"
+    path = Path(os.environ.get("JUGGLING_STUDIO_CACHE", Path.home() / ".cache" / "juggling-studio"))
     path.mkdir(parents=True, exist_ok=True)
     return path
 
