@@ -30,4 +30,7 @@ def create_app() -> FastAPI:
     def health() -> dict:
         return {"status": "ok", "version": __version__}
 
+    from server.api import siteswap_routes
+
+    app.include_router(siteswap_routes.router)
     return app
