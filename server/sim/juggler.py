@@ -1,0 +1,513 @@
+"""Two WAMs juggling in MuJoCo, catch by catch (paper III-A).
+
+Loop, beat by beat (one beat = 0.24 s = 240 steps of 1 ms):
+  1. at the takeoff of beat k the hand of that beat checks its ball: it must rest in this funnel
+     (a catch) or the run has a drop; the ball then leaves with throw a_k;
+  2. the hand replans its next cycle (takeoff to takeoff, 0.48 s) from its measured joint state
+     and the touchdown of its next ball predicted ballistically from that ball's simulated
+     position and velocity (simulated time stands still while it plans);
+  3. the plan is sampled once for the whole cycle on the 1 ms grid, and the controller steps the
+     physics through the beat with joint torques only.
+Floor hits are checked every few steps; everything else is judged at takeoffs by the physics.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import Counter, defaultdict
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass, field
+from typing import Any, Protocol
+
+import mujoco
+import numpy as np
+
+from server.siteswap.notation import Siteswap
+from server.siteswap.states import state_to_str
+from server.siteswap.timing import Timing, hand_of_beat
+from server.sim.controller import ComputedTorque, discrete_reference
+from server.sim.scene import BALL_RADIUS, SIDES, Scene, load_scene
+from server.sim.schedule import MAX_HEIGHT, ThrowStream
+from server.sim.start import ArmKinematics, ballistic
+
+IN_HAND = 0.02  # m: ball centre within this of the hand site = resting in the funnel
+WRONG_HAND = 0.03
+FLOOR_Z = BALL_RADIUS + 0.01
+CHECK_EVERY = 20  # steps between floor / in-hand checks (cheap: vectorized over the balls)
+TIMING = Timing()
+T_TD = TIMING.t_cycle - TIMING.dwell  # nominal touchdown, in cycle time (0.24 s)
+
+
+class PlanLike(Protocol):
+    success: bool
+    solve_ms: float
+    jerk: np.ndarray
+
+    def sample_many(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+
+@dataclass
+class SimEvent:
+    kind: str  # "throw" | "catch" | "drop"
+    time: float
+    beat: int
+    hand: str
+    ball: int | None
+    throw: int | None
+    reason: str | None = None
+
+
+@dataclass
+class Drop:
+    time: float
+    beat: int
+    ball: int
+    throw: int  # the height of the throw that failed to arrive
+    thrown_beat: int
+    hand: str  # the hand that should have caught it
+    reason: str
+
+
+@dataclass
+class Flight:
+    """A ball's current throw: from beat `thrown` to beat `due` (touchdown one dwell earlier)."""
+
+    ball: int
+    throw: int
+    thrown: int
+    due: int
+    seen_in_hand: bool = False
+    closest: float = float("inf")
+
+
+def switch_points(side: str) -> tuple[np.ndarray, np.ndarray]:
+    """Nominal (takeoff, touchdown) points of a hand: the robot package's contact switches."""
+    from server.robot import switches
+
+    return switches.takeoff_pos(side), switches.touchdown_pos(side)
+
+
+def default_planner_factory(preset: str) -> Callable[[str], Any]:
+    def make(side: str) -> Any:
+        from server.planner import Planner
+
+        return Planner(side)
+
+    return make
+
+
+class Juggler:
+    """One juggling session on one MuJoCo scene. Thread-safe: every public method takes the lock."""
+
+    def __init__(self, preset: str = "full", seed: int = 0, scene: Scene | None = None,
+                 planner_factory: Callable[[str], Any] | None = None,
+                 disabled: Iterable[str] = ()) -> None:
+        self.preset, self.seed = preset, seed
+        self.disabled = frozenset(disabled)
+        self.scene = scene or load_scene()
+        self.model = self.scene.model
+        self.data = mujoco.MjData(self.model)
+        self.h = float(self.model.opt.timestep)
+        self.spb = int(round(TIMING.beat / self.h))
+        if abs(self.spb * self.h - TIMING.beat) > 1e-9:
+            raise ValueError(f"timestep {self.h} does not divide the beat {TIMING.beat} s")
+        self.controller = ComputedTorque(self.scene, self.data)
+        self.kin = {s: ArmKinematics(self.scene, s) for s in SIDES}
+        self.points = {s: switch_points(s) for s in SIDES}
+        factory = planner_factory or default_planner_factory(preset)
+        self.planners = {s: factory(s) for s in SIDES}
+        self.lock = threading.RLock()
+        self.stream: ThrowStream | None = None
+        self._events: list[SimEvent] = []
+        self.pattern: str | None = None
+        self._make_stream: Callable[[], ThrowStream] | None = None
+
+    # ------------------------------------------------------------------ public API
+    def start(self, pattern: str) -> None:
+        """Start (or restart) juggling a pattern: ground state, the shortest entry, then its loop."""
+        siteswap = Siteswap.parse(pattern)
+
+        def make() -> ThrowStream:
+            stream = ThrowStream(siteswap.balls)
+            stream.request_pattern(str(siteswap))
+            return stream
+
+        self.start_stream(make, str(siteswap))
+
+    def start_stream(self, make_stream: Callable[[], ThrowStream], label: str) -> None:
+        """Start from the ground state with a throw stream made by `make_stream` (runs: walks,
+        sequences); `restart()` calls it again for a clean start."""
+        with self.lock:
+            stream = make_stream()
+            self._check_balls(stream.balls)
+            self.pattern, self._make_stream = label, make_stream
+            self._begin(stream)
+
+    def restart(self) -> None:
+        """A clean start of the current session after a drop: ground state again, same target."""
+        with self.lock:
+            if self._make_stream is None:
+                raise RuntimeError("nothing to restart: call start() first")
+            self._begin(self._make_stream())
+
+    def request_pattern(self, pattern: str) -> list[int]:
+        """Shortest transition from the state after the committed throws, then the pattern's loop.
+        A pattern with another ball count starts afresh (a vanilla transition keeps the balls)."""
+        siteswap = Siteswap.parse(pattern)
+        with self.lock:
+            if self.stream is None or siteswap.balls != self.stream.balls:
+                self.start(str(siteswap))
+                return []
+            throws = self.stream.request_pattern(str(siteswap))
+            target = str(siteswap)
+
+            def make() -> ThrowStream:
+                stream = ThrowStream(siteswap.balls)
+                stream.request_pattern(target)
+                return stream
+
+            self.pattern, self._make_stream = target, make
+            return throws
+
+    def request_state(self, state: str) -> list[int]:
+        with self.lock:
+            self._require_stream()
+            return self.stream.request_state(state)  # type: ignore[union-attr]
+
+    def advance(self, sim_seconds: float) -> None:
+        """Physics, control and planning for `sim_seconds` of simulated time (stops at a drop)."""
+        with self.lock:
+            self._require_stream()
+            end = self.step + int(round(sim_seconds / self.h))
+            while self.step < end and not self.drops:
+                if self.step == self.beat * self.spb:
+                    self._on_beat()
+                    if self.drops:
+                        break
+                stop = min(end, self.beat * self.spb)
+                self._run_steps(stop - self.step)
+
+    def run_until(self, should_continue: Callable[[], bool]) -> None:
+        """Advance beat by beat while `should_continue()` and no drop (runs use this)."""
+        while should_continue() and not self.drops:
+            self.advance(TIMING.beat)
+
+    @property
+    def time(self) -> float:
+        return self.step * self.h
+
+    @property
+    def current_state(self) -> str:
+        """The siteswap state before the next takeoff (leftmost = that beat)."""
+        with self.lock:
+            mask = 0
+            for beat, _ball in self.due.items():
+                mask |= 1 << (beat - self.beat)
+            return f"[{state_to_str(mask, MAX_HEIGHT)}]"
+
+    @property
+    def upcoming_throws(self) -> list[tuple[int, str, int]]:
+        """(beat, hand, throw) of the committed throws not yet made."""
+        with self.lock:
+            return [(b, hand_of_beat(b), a) for b, a in sorted(self.throws.items()) if b >= self.beat]
+
+    @property
+    def current_plans(self) -> dict[str, PlanLike]:
+        with self.lock:
+            return dict(self.plans)
+
+    def poll_events(self) -> list[SimEvent]:
+        with self.lock:
+            out, self._events = self._events, []
+            return out
+
+    @property
+    def events(self) -> list[SimEvent]:
+        """Catch, drop and throw events since the last poll (reading clears them)."""
+        return self.poll_events()
+
+    def ball_arcs(self, dt: float = 0.02) -> dict[int, np.ndarray]:
+        """Ballistic arcs (points, (n, 3)) of the balls in flight from now to their touchdown."""
+        with self.lock:
+            out = {}
+            now = self.time
+            for ball, fl in self.flights.items():
+                t_td = TIMING.time_of_beat(fl.due) - TIMING.dwell
+                if t_td <= now or fl.thrown * self.spb >= self.step:
+                    continue
+                p, v = self._ball_state(ball)
+                ts = np.arange(0.0, t_td - now + 1e-9, dt)
+                out[ball] = p + v * ts[:, None] + 0.5 * np.array([0, 0, -9.81]) * ts[:, None] ** 2
+            return out
+
+    # ------------------------------------------------------------------ set-up
+    def _check_balls(self, balls: int) -> None:
+        if balls > self.scene.n_balls:
+            raise ValueError(f"{balls} balls but the scene has {self.scene.n_balls}")
+
+    def _require_stream(self) -> None:
+        if self.stream is None:
+            raise RuntimeError("call start(pattern) first")
+
+    def _begin(self, stream: ThrowStream) -> None:
+        """Reset the physics once to the running start (see server/sim/start.py)."""
+        self.stream = stream
+        b = stream.balls
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        self.step = 0
+        self.beat = 0
+        self.catches = 0
+        self.drops: list[Drop] = []
+        self._events = []
+        self.throws: dict[int, int] = {k: stream.next_throw() for k in range(3)}
+        # the virtual cascade before t = 0: ball j is due (thrown next) at beat j
+        self.due: dict[int, int] = {j: j for j in range(b)}
+        self.flights: dict[int, Flight] = {j: Flight(j, b, j - b, j) for j in range(b)}
+        self.active = list(range(b))
+        self.plans: dict[str, PlanLike] = {}
+        self.ref: dict[str, tuple[int, np.ndarray, np.ndarray, np.ndarray]] = {}
+        self.stats = RunStats()
+        self.plan_wall = 0.0
+        # right hand: takeoff of beat 0 (throw a_0) with its ball moving along
+        a0 = self.throws[0]
+        q_r, qd_r, qdd_r = self._takeoff_state("right", 0, a0)
+        # left hand: virtual takeoff at beat -1 (a b-throw), cycle planned to its beat-1 takeoff
+        q_l, qd_l, qdd_l = self._takeoff_state("left", -1, b)
+        arc1 = self._nominal_arc(1 - b, b)  # the ball the left hand catches at t = 0
+        plan_l = self._plan("left", q_l, qd_l, qdd_l, prev=b, nxt=self.throws[1],
+                            incoming=self._arc_at(arc1, -TIMING.beat), inc_throw=b, others=[])
+        self._set_reference("left", plan_l, start_step=-self.spb, q_before=None)
+        ql0, qdl0, _ = self.ref_rows("left", 0)
+        # write the start state (the only write of arm/ball state in a session)
+        side_q = {"right": (q_r, qd_r - 0.5 * self.h * qdd_r), "left": (ql0, qdl0)}
+        for s, (q, qd) in side_q.items():
+            sl = self.scene.side_dofs(s)
+            d.qpos[self.scene.arm_qpos[sl]] = q
+            d.qvel[self.scene.arm_dof[sl]] = qd
+        self._start_right = (q_r, qd_r, qdd_r)
+        for j in range(b):
+            thrown = j - b
+            p, v = self._arc_at(self._nominal_arc(thrown, b), 0.0)
+            if j == 0:  # resting in the right hand at its takeoff: moving with the hand
+                p, v = self.kin["right"].pose(q_r)[0], self.kin["right"].jacobian(q_r) @ qd_r
+            self._set_ball(j, p, v)
+        for j in range(b, self.scene.n_balls):  # unused balls keep their parking place on the floor
+            pass
+        mujoco.mj_forward(m, d)
+
+    def _takeoff_state(self, side: str, beat: int, throw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Joint state at the end of an ideal throw: the planner's own when it has one (so the first
+        cycle starts where its warm starts were made), else from the hand kinematics."""
+        nominal = getattr(self.planners[side], "nominal_start", None)
+        if nominal is not None:
+            return tuple(np.asarray(x, float).copy() for x in nominal(throw))  # type: ignore[return-value]
+        return self.kin[side].takeoff_state(*self._takeoff(beat, throw))
+
+    def _takeoff(self, beat: int, throw: int) -> tuple[np.ndarray, np.ndarray]:
+        """Nominal takeoff point and velocity (eq. 1) of `throw` at `beat`."""
+        side = hand_of_beat(beat)
+        to = self.points[side][0]
+        td = self.points[hand_of_beat(beat + throw)][1]
+        return to, TIMING.takeoff_velocity(throw, to, td)
+
+    def _nominal_arc(self, beat: int, throw: int) -> tuple[float, np.ndarray, np.ndarray]:
+        p, v = self._takeoff(beat, throw)
+        return TIMING.time_of_beat(beat), p, v
+
+    @staticmethod
+    def _arc_at(arc: tuple[float, np.ndarray, np.ndarray], t: float) -> tuple[np.ndarray, np.ndarray]:
+        t0, p, v = arc
+        return ballistic(p, v, t - t0)
+
+    def _set_ball(self, ball: int, p: np.ndarray, v: np.ndarray) -> None:
+        a, dof = self.scene.ball_qpos[ball], self.scene.ball_dof[ball]
+        self.data.qpos[a:a + 3] = p
+        self.data.qpos[a + 3:a + 7] = (1.0, 0.0, 0.0, 0.0)
+        self.data.qvel[dof:dof + 3] = v
+        self.data.qvel[dof + 3:dof + 6] = 0.0
+
+    # ------------------------------------------------------------------ planning
+    def _plan(self, side: str, q0, qd0, qdd0, prev: int, nxt: int, incoming, inc_throw: int | None,
+              others: list) -> PlanLike:
+        from server.planner import BallArc, CycleRequest  # the planner package is heavy: load on use
+
+        arc = BallArc(0.0, incoming[0], incoming[1]) if incoming is not None else None
+        req = CycleRequest(side=side, q0=np.asarray(q0, float), qd0=np.asarray(qd0, float),
+                           qdd0=np.asarray(qdd0, float), prev_throw=prev, next_throw=nxt, incoming=arc,
+                           others=[BallArc(0.0, p, v) for p, v in others], preset=self.preset,
+                           disabled=self.disabled)
+        t0 = time.perf_counter()
+        try:
+            plan = self.planners[side].plan(req)
+        finally:
+            self.plan_wall += time.perf_counter() - t0
+        self.stats.plan(plan)
+        return plan
+
+    def _set_reference(self, side: str, plan: PlanLike, start_step: int, q_before: np.ndarray | None) -> None:
+        """Sample the whole cycle once on the step grid (see controller.discrete_reference)."""
+        n = 2 * self.spb
+        ts = np.arange(-1, n + 1) * self.h
+        q, _, _ = plan.sample_many(ts)
+        q0, qd0, qdd0 = plan.sample_many(np.array([0.0]))
+        # the plan holds its start before t = 0; the discrete chain needs the true past point
+        q[0] = q0[0] - self.h * qd0[0] + 0.5 * self.h ** 2 * qdd0[0] - self.h ** 3 / 6 * plan.jerk[0]
+        rq, rqd, rqdd = discrete_reference(q, self.h)
+        self.ref[side] = (start_step, rq, rqd, rqdd)
+        self.plans[side] = plan
+
+    def ref_rows(self, side: str, step: int, count: int = 1):
+        start, rq, rqd, rqdd = self.ref[side]
+        i = step - start
+        if count == 1:
+            return rq[i], rqd[i], rqdd[i]
+        return rq[i:i + count], rqd[i:i + count], rqdd[i:i + count]
+
+    # ------------------------------------------------------------------ the beat
+    def _ball_state(self, ball: int) -> tuple[np.ndarray, np.ndarray]:
+        a, dof = self.scene.ball_qpos[ball], self.scene.ball_dof[ball]
+        return self.data.qpos[a:a + 3].copy(), self.data.qvel[dof:dof + 3].copy()
+
+    def _site(self, side: str) -> np.ndarray:
+        return self.data.site_xpos[self.scene.hand_site[side]]
+
+    def _on_beat(self) -> None:
+        k = self.beat
+        side = hand_of_beat(k)
+        other = "left" if side == "right" else "right"
+        now = self.time
+        ball = self.due.pop(k, None)
+        a = self.throws.pop(k)
+        if ball is not None:
+            fl = self.flights[ball]
+            p, _ = self._ball_state(ball)
+            dist = float(np.linalg.norm(p - self._site(side)))
+            if dist < IN_HAND:
+                if fl.thrown >= 0:  # the start's virtual throws are not catches
+                    self.catches += 1
+                    self.stats.catch(fl.throw)
+                self._events.append(SimEvent("catch", now, k, side, ball, fl.throw))
+            else:
+                if p[2] < FLOOR_Z:
+                    reason = "hit the floor"
+                elif np.linalg.norm(p - self._site(other)) < WRONG_HAND:
+                    reason = f"landed in the wrong hand ({other})"
+                elif fl.seen_in_hand:
+                    reason = "bounced out of the funnel"
+                else:
+                    reason = f"missed the funnel (closest {1000 * fl.closest:.0f} mm)"
+                self._drop(ball, side, reason)
+                return
+            self.due[k + a] = ball
+            self.flights[ball] = Flight(ball, a, k, k + a)
+            self._events.append(SimEvent("throw", now, k, side, ball, a))
+        # commit the throw two beats ahead: the hand plans for it now
+        self.throws[k + 2] = self.stream.next_throw()  # type: ignore[union-attr]
+        nxt = self.throws[k + 2]
+        inc_ball = self.due.get(k + 2)
+        incoming = self._ball_state(inc_ball) if inc_ball is not None else None
+        inc_throw = self.flights[inc_ball].throw if inc_ball is not None else None
+        if incoming is not None:
+            pred, _ = ballistic(incoming[0], incoming[1], T_TD)
+            self.stats.touchdown(inc_throw, float(np.linalg.norm(pred - self.points[side][1])))
+        # the other balls in flight (for premature-contact avoidance), the one just thrown first
+        others = [self._ball_state(b) for b in self.active if b not in (inc_ball, ball)
+                  and self.flights[b].thrown < k and now < self._touchdown_time(self.flights[b])]
+        if ball is not None and ball != inc_ball:
+            others.insert(0, self._ball_state(ball))
+        if k == 0:
+            q0, qd0, qdd0 = self._start_right
+        else:
+            sl = self.scene.side_dofs(side)
+            q0 = self.data.qpos[self.scene.arm_qpos[sl]].copy()
+            _, _, qdd0 = self.ref_rows(side, self.step - 1)  # the acceleration the arm was commanded
+            # MuJoCo's qvel is the backward-difference velocity: shift it to the continuous one
+            qd0 = self.data.qvel[self.scene.arm_dof[sl]].copy() + 0.5 * self.h * qdd0
+        self.stats.combo(a, inc_throw or 0, nxt)
+        plan = self._plan(side, q0, qd0, qdd0, prev=a, nxt=nxt, incoming=incoming, inc_throw=inc_throw,
+                          others=others)
+        self._set_reference(side, plan, start_step=self.step, q_before=None)
+        self.beat += 1
+
+    @staticmethod
+    def _touchdown_time(fl: Flight) -> float:
+        return TIMING.time_of_beat(fl.due) - TIMING.dwell
+
+    def _drop(self, ball: int, side: str, reason: str) -> None:
+        fl = self.flights[ball]
+        drop = Drop(self.time, self.beat, ball, fl.throw, fl.thrown, side, reason)
+        self.drops.append(drop)
+        self._events.append(SimEvent("drop", self.time, self.beat, side, ball, fl.throw, reason))
+
+    def _run_steps(self, n: int) -> None:
+        """n physics steps under torque control, checking the balls every CHECK_EVERY steps."""
+        order = self.scene.order
+        while n > 0:
+            c = min(n, CHECK_EVERY)
+            rows = [self.ref_rows(s, self.step, c) for s in order]
+            q = np.concatenate([rows[0][0], rows[1][0]], axis=1)
+            qd = np.concatenate([rows[0][1], rows[1][1]], axis=1)
+            qdd = np.concatenate([rows[0][2], rows[1][2]], axis=1)
+            self.controller.run(q, qd, qdd)
+            self.step += c
+            n -= c
+            self._check_balls_now()
+            if self.drops:
+                return
+
+    def _check_balls_now(self) -> None:
+        d, sc = self.data, self.scene
+        now = self.time
+        for b in self.active:
+            z = d.qpos[sc.ball_qpos[b] + 2]
+            fl = self.flights[b]
+            if z < FLOOR_Z:
+                self._drop(b, hand_of_beat(fl.due), "hit the floor")
+                return
+            if now >= TIMING.time_of_beat(fl.due) - TIMING.dwell - 0.03 and fl.thrown * self.spb < self.step:
+                p = d.qpos[sc.ball_qpos[b]:sc.ball_qpos[b] + 3]
+                dist = float(np.linalg.norm(p - self._site(hand_of_beat(fl.due))))
+                fl.closest = min(fl.closest, dist)
+                fl.seen_in_hand |= dist < IN_HAND
+
+
+@dataclass
+class RunStats:
+    """What a run measures besides catches and drops (JSON-ready via `summary`)."""
+
+    plan_ms: list[float] = field(default_factory=list)
+    plan_failures: int = 0
+    combos: Counter = field(default_factory=Counter)
+    touchdown_mm: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
+    catches_by_throw: Counter = field(default_factory=Counter)
+
+    def plan(self, plan: PlanLike) -> None:
+        self.plan_ms.append(float(plan.solve_ms))
+        self.plan_failures += 0 if plan.success else 1
+
+    def combo(self, prev: int, incoming: int, nxt: int) -> None:
+        self.combos[(prev, incoming, nxt)] += 1
+
+    def touchdown(self, throw: int, err_m: float) -> None:
+        self.touchdown_mm[throw].append(1000.0 * err_m)
+
+    def catch(self, throw: int) -> None:
+        self.catches_by_throw[throw] += 1
+
+    def summary(self) -> dict:
+        ms = np.asarray(self.plan_ms) if self.plan_ms else np.zeros(1)
+        return {
+            "planning_ms": {"count": len(self.plan_ms), "mean": float(ms.mean()), "median": float(np.median(ms)),
+                            "p95": float(np.percentile(ms, 95)), "max": float(ms.max()),
+                            "failures": self.plan_failures},
+            "combos": [{"prev": p, "incoming": i, "next": n, "count": c}
+                       for (p, i, n), c in sorted(self.combos.items())],
+            "touchdown_error_mm": {str(a): {"count": len(v), "mean": float(np.mean(v)), "max": float(np.max(v))}
+                                   for a, v in sorted(self.touchdown_mm.items())},
+            "catches_by_throw": {str(a): c for a, c in sorted(self.catches_by_throw.items())},
+        }
+
+
+__all__ = ["Juggler", "SimEvent", "Drop", "RunStats", "asdict"]
