@@ -1,0 +1,57 @@
+"""Compiled IPOPT solvers cached on disk, keyed by a hash of the generated C code.
+
+CasADi's JIT of this problem takes tens of seconds (facts.md: ~60 s); the generated C is a pure
+function of the problem definition, so its hash is the cache key: start-up loads the shared library
+in milliseconds, and any change of a constraint, the kinematics or CasADi itself recompiles once.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import casadi as ca
+
+from server.paths import cache_dir
+
+CFLAGS = ("-O1", "-fPIC", "-shared", "-march=native")
+
+
+def _build(c_file: Path, so_file: Path) -> None:
+    tmp = so_file.with_suffix(f".{os.getpid()}.tmp.so")
+    cmd = ["gcc", *CFLAGS, str(c_file), "-o", str(tmp), "-lm"]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise RuntimeError(f"gcc failed on {c_file}: {res.stderr[-2000:]}")
+    os.replace(tmp, so_file)
+
+
+def compiled_nlpsol(name: str, plugin: str, nlp: dict, opts: dict, verbose: bool = False) -> ca.Function:
+    """nlpsol whose derivative functions run from a cached shared library (compiled on first use)."""
+    proto = ca.nlpsol(name, plugin, nlp, {**opts, "expand": True})
+    with tempfile.TemporaryDirectory() as tmp:
+        cwd = os.getcwd()
+        os.chdir(tmp)
+        try:
+            proto.generate_dependencies(f"{name}.c")
+        finally:
+            os.chdir(cwd)
+        code = Path(tmp, f"{name}.c").read_text()
+    key = hashlib.sha256((code + ca.__version__ + " ".join(CFLAGS)).encode()).hexdigest()[:20]
+    folder = cache_dir() / "planner"
+    folder.mkdir(parents=True, exist_ok=True)
+    so_file = folder / f"{name}_{key}.so"
+    if not so_file.exists():
+        c_file = folder / f"{name}_{key}.c"
+        tmp_c = c_file.with_suffix(f".{os.getpid()}.tmp")
+        tmp_c.write_text(code)
+        os.replace(tmp_c, c_file)
+        t0 = time.perf_counter()
+        _build(c_file, so_file)
+        if verbose:
+            print(f"compiled {so_file.name} in {time.perf_counter() - t0:.1f} s")
+    return ca.nlpsol(name, plugin, str(so_file), opts)

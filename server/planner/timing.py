@@ -1,0 +1,30 @@
+"""The fixed time grid of one hand cycle (paper II-B, III-A): takeoff at knot 0, touchdown at knot 12,
+the next takeoff at knot 24, 0.02 s apart. Every constraint window is a set of these knots."""
+
+from __future__ import annotations
+
+import numpy as np
+
+T_CYCLE = 0.48           # one hand cycle: takeoff to takeoff
+DWELL_RATIO = 0.5
+N_STEPS = 24             # piecewise-constant jerk steps
+H = T_CYCLE / N_STEPS    # 0.02 s
+K_TD = round(N_STEPS * (1.0 - DWELL_RATIO))  # nominal touchdown knot (t = 0.24 s)
+T_TD = K_TD * H
+K_TO = N_STEPS           # the next takeoff closes the cycle
+KNOT_TIMES = np.arange(N_STEPS + 1) * H
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+# Activation windows, in knots (paper Fig. 3). The collinearity windows are 2 steps each, as in the
+# group's earlier cascade planner (facts.md).
+POST_TAKEOFF_KNOTS = (1, 2)                       # (t_TO, t_TO + 0.04]
+PRE_TOUCHDOWN_KNOTS = (K_TD - 2, K_TD - 1)        # [t_TD - 0.04, t_TD)
+VACANT_KNOTS = tuple(range(1, K_TD))              # (t_TO, t_TD): knot 0 is given, knot 12 is the catch
+DWELL_KNOTS = tuple(range(K_TD, K_TO))            # [t_TD, t_TO): at t_TO the hand accelerates at g
+
+
+def ballistic(p: np.ndarray, v: np.ndarray, t0: float, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """Position and velocity at time(s) t of a ball that is at p with velocity v at time t0."""
+    dt = np.asarray(t, dtype=float) - t0
+    dt_ = dt[..., None]
+    return p + v * dt_ + 0.5 * GRAVITY * dt_**2, v + GRAVITY * dt_
