@@ -19,12 +19,16 @@
     <geom name="floor" type="plane" size="5 5 0.1" material="floor" contype="1" conaffinity="1" condim="6" friction="0.8 0.005 0.001"/>
     <geom name="left_pedestal" type="cylinder" size="0.1 0.42" pos="0 0.25 0.42" material="tool" contype="0" conaffinity="0"/>
     <geom name="right_pedestal" type="cylinder" size="0.1 0.42" pos="0 -0.25 0.42" material="tool" contype="0" conaffinity="0"/>
+    <site name="left_touchdown" pos="0.8 0.52 1.186" size="0.02" rgba="0.2 1 0.2 0.4" group="4"/>
+    <site name="left_takeoff" pos="0.8 0.25 1.186" size="0.02" rgba="1 0.2 1 0.4" group="4"/>
+    <site name="right_touchdown" pos="0.8 -0.52 1.186" size="0.02" rgba="0.2 1 0.2 0.4" group="4"/>
+    <site name="right_takeoff" pos="0.8 -0.25 1.186" size="0.02" rgba="1 0.2 1 0.4" group="4"/>
     <body name="left_base" pos="0 0.25 0.84">
       <geom type="box" size="0.12 0.12 0.03" pos="0 0 -0.03" material="wam" contype="0" conaffinity="0"/>
       <body name="left_shoulder_yaw" pos="0 0 0.16" quat="1 0 0 0">
         <inertial pos="-0.004434 -0.000665 0.03811" mass="10.7677" fullinertia="0.13488 0.113284 0.113284 0.000125 -0.00213 0.000686"/>
         <joint name="left_j1" type="hinge" axis="0 0 1" range="-2.6 2.6" limited="true"/>
-        <geom type="cylinder" size="0.09 0.08" pos="0 0 0.08" material="wam" contype="2" conaffinity="0"/>
+        <geom type="cylinder" size="0.09 0.09" pos="0 0 -0.07" material="wam" contype="2" conaffinity="0"/>
         <body name="left_shoulder_pitch" pos="0 0 0.186" quat="0.707106781 -0.707106781 0 0">
           <inertial pos="-0.00237 -0.015421 0.031056" mass="3.8749" fullinertia="0.02141 0.015589 0.013779 2.5e-05 -0.000272 -0.001819"/>
           <joint name="left_j2" type="hinge" axis="0 0 1" range="-1.985 1.985" limited="true"/>
@@ -39,19 +43,19 @@
               <joint name="left_j4" type="hinge" axis="0 0 1" range="-0.9 3.1416" limited="true"/>
               <geom type="capsule" fromto="-0.045 -0.06 0 -0.045 -0.30 0" size="0.04" material="wam" contype="2" conaffinity="0"/>
               <body name="left_tool" pos="-0.045 -0.35 0" quat="0.707106781 0.707106781 0 0">
-                <inertial pos="-0.032494731 0 0.0658487393" quat="0.848048096 0 -0.529919264 0" mass="0.315" diaginertia="0.000337318817 0.000337318817 0.000470821489"/>
+                <inertial pos="-0.0228822611 0 0.0920090692" quat="0.335990812 -0 -0.941865263 -0" mass="0.315" diaginertia="0.000337318817 0.000337318817 0.000470821489"/>
                 <geom name="left_tool_plate" type="cylinder" size="0.045 0.006" pos="0 0 0.006" material="tool" contype="0" conaffinity="0"/>
-                <geom name="left_funnel_floor" type="box" size="0.016229443 0.016229443 0.0025" pos="-0.00224698512 0 0.0510959279" quat="0.848048096 0 -0.529919264 0" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="left_funnel_wall0" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0126197631 0 0.0997252221" quat="0.655617991 -0.264886862 -0.264886862 0.655617991" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="left_funnel_wall1" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0176478242 0.0276907213 0.0894161692" quat="0.404618502 -0.425788988 -0.0636581134 0.806805584" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="left_funnel_wall2" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0297866374 0.0391605936 0.0645279138" quat="0.0920195145 -0.5218686 0.147262006 0.83516434" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="left_funnel_wall3" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0419254506 0.0276907213 0.0396396583" quat="0.23458861 0.538498448 -0.335762821 -0.736376896" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="left_funnel_wall4" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0469535117 4.79578956e-18 0.0293306054" quat="0.525482745 0.473146789 -0.473146789 -0.525482745" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="left_funnel_wall5" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0419254506 -0.0276907213 0.0396396583" quat="0.736376896 0.335762821 -0.538498448 -0.23458861" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="left_funnel_wall6" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0297866374 -0.0391605936 0.0645279138" quat="0.83516434 0.147262006 -0.5218686 0.0920195145" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="left_funnel_wall7" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0176478242 -0.0276907213 0.0894161692" quat="0.806805584 -0.0636581134 -0.425788988 0.404618502" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="left_funnel_bracket" type="capsule" fromto="0 0 0 0 0 0.05" size="0.012" material="tool" contype="0" conaffinity="0"/>
-                <site name="left_hand" pos="-0.038198747 0 0.0686307737" quat="0.848048096 0 -0.529919264 0" size="0.01" rgba="1 0.2 0.2 1"/>
+                <geom name="left_funnel_floor" type="box" size="0.016229443 0.016229443 0.0025" pos="-0.00158229038 0 0.118064449" quat="0.335990812 -0 -0.941865263 -0" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="left_funnel_wall0" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.051294194 0 0.119127191" quat="0.349621554 -0.614625714 -0.614625714 0.349621554" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="left_funnel_wall1" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0424139855 0.0276907213 0.111867723" quat="0.277728168 -0.834622845 -0.30105739 0.368288228" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="left_funnel_wall2" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0209752656 0.0391605936 0.0943418185" quat="0.163553187 -0.927556213 0.0583441923 0.330886357" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="left_funnel_wall3" type="box" size="0.0207106781 0.0015 0.0358135203" pos="0.000463454228 0.0276907213 0.0768159138" quat="0.0244787147 -0.879277557 0.408863401 0.243110038" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="left_funnel_wall4" type="box" size="0.0207106781 0.0015 0.0358135203" pos="0.00934366275 4.79578956e-18 0.0695564464" quat="0.11832242 0.697136862 -0.697136862 -0.11832242" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="left_funnel_wall5" type="box" size="0.0207106781 0.0015 0.0358135203" pos="0.000463454228 -0.0276907213 0.0768159138" quat="0.243110038 0.408863401 -0.879277557 0.0244787147" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="left_funnel_wall6" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0209752656 -0.0391605936 0.0943418185" quat="0.330886357 0.0583441923 -0.927556213 0.163553187" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="left_funnel_wall7" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0424139855 -0.0276907213 0.111867723" quat="0.368288228 -0.30105739 -0.834622845 0.277728168" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="left_funnel_bracket" type="capsule" fromto="0 0 0 0 0 0.12" size="0.012" material="tool" contype="0" conaffinity="0"/>
+                <site name="left_hand" pos="-0.0268989364 0 0.0870956352" quat="0.335990812 -0 -0.941865263 -0" size="0.01" rgba="1 0.2 0.2 1"/>
               </body>
             </body>
           </body>
@@ -63,7 +67,7 @@
       <body name="right_shoulder_yaw" pos="0 0 0.16" quat="1 0 0 0">
         <inertial pos="-0.004434 -0.000665 0.03811" mass="10.7677" fullinertia="0.13488 0.113284 0.113284 0.000125 -0.00213 0.000686"/>
         <joint name="right_j1" type="hinge" axis="0 0 1" range="-2.6 2.6" limited="true"/>
-        <geom type="cylinder" size="0.09 0.08" pos="0 0 0.08" material="wam" contype="2" conaffinity="0"/>
+        <geom type="cylinder" size="0.09 0.09" pos="0 0 -0.07" material="wam" contype="2" conaffinity="0"/>
         <body name="right_shoulder_pitch" pos="0 0 0.186" quat="0.707106781 -0.707106781 0 0">
           <inertial pos="-0.00237 -0.015421 0.031056" mass="3.8749" fullinertia="0.02141 0.015589 0.013779 2.5e-05 -0.000272 -0.001819"/>
           <joint name="right_j2" type="hinge" axis="0 0 1" range="-1.985 1.985" limited="true"/>
@@ -78,19 +82,19 @@
               <joint name="right_j4" type="hinge" axis="0 0 1" range="-0.9 3.1416" limited="true"/>
               <geom type="capsule" fromto="-0.045 -0.06 0 -0.045 -0.30 0" size="0.04" material="wam" contype="2" conaffinity="0"/>
               <body name="right_tool" pos="-0.045 -0.35 0" quat="0.707106781 0.707106781 0 0">
-                <inertial pos="-0.032494731 0 0.0658487393" quat="0.848048096 0 -0.529919264 0" mass="0.315" diaginertia="0.000337318817 0.000337318817 0.000470821489"/>
+                <inertial pos="-0.0228822611 0 0.0920090692" quat="0.335990812 -0 -0.941865263 -0" mass="0.315" diaginertia="0.000337318817 0.000337318817 0.000470821489"/>
                 <geom name="right_tool_plate" type="cylinder" size="0.045 0.006" pos="0 0 0.006" material="tool" contype="0" conaffinity="0"/>
-                <geom name="right_funnel_floor" type="box" size="0.016229443 0.016229443 0.0025" pos="-0.00224698512 0 0.0510959279" quat="0.848048096 0 -0.529919264 0" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="right_funnel_wall0" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0126197631 0 0.0997252221" quat="0.655617991 -0.264886862 -0.264886862 0.655617991" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="right_funnel_wall1" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0176478242 0.0276907213 0.0894161692" quat="0.404618502 -0.425788988 -0.0636581134 0.806805584" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="right_funnel_wall2" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0297866374 0.0391605936 0.0645279138" quat="0.0920195145 -0.5218686 0.147262006 0.83516434" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="right_funnel_wall3" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0419254506 0.0276907213 0.0396396583" quat="0.23458861 0.538498448 -0.335762821 -0.736376896" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="right_funnel_wall4" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0469535117 4.79578956e-18 0.0293306054" quat="0.525482745 0.473146789 -0.473146789 -0.525482745" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="right_funnel_wall5" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0419254506 -0.0276907213 0.0396396583" quat="0.736376896 0.335762821 -0.538498448 -0.23458861" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="right_funnel_wall6" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0297866374 -0.0391605936 0.0645279138" quat="0.83516434 0.147262006 -0.5218686 0.0920195145" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="right_funnel_wall7" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0176478242 -0.0276907213 0.0894161692" quat="0.806805584 -0.0636581134 -0.425788988 0.404618502" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
-                <geom name="right_funnel_bracket" type="capsule" fromto="0 0 0 0 0 0.05" size="0.012" material="tool" contype="0" conaffinity="0"/>
-                <site name="right_hand" pos="-0.038198747 0 0.0686307737" quat="0.848048096 0 -0.529919264 0" size="0.01" rgba="1 0.2 0.2 1"/>
+                <geom name="right_funnel_floor" type="box" size="0.016229443 0.016229443 0.0025" pos="-0.00158229038 0 0.118064449" quat="0.335990812 -0 -0.941865263 -0" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="right_funnel_wall0" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.051294194 0 0.119127191" quat="0.349621554 -0.614625714 -0.614625714 0.349621554" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="right_funnel_wall1" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0424139855 0.0276907213 0.111867723" quat="0.277728168 -0.834622845 -0.30105739 0.368288228" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="right_funnel_wall2" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0209752656 0.0391605936 0.0943418185" quat="0.163553187 -0.927556213 0.0583441923 0.330886357" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="right_funnel_wall3" type="box" size="0.0207106781 0.0015 0.0358135203" pos="0.000463454228 0.0276907213 0.0768159138" quat="0.0244787147 -0.879277557 0.408863401 0.243110038" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="right_funnel_wall4" type="box" size="0.0207106781 0.0015 0.0358135203" pos="0.00934366275 4.79578956e-18 0.0695564464" quat="0.11832242 0.697136862 -0.697136862 -0.11832242" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="right_funnel_wall5" type="box" size="0.0207106781 0.0015 0.0358135203" pos="0.000463454228 -0.0276907213 0.0768159138" quat="0.243110038 0.408863401 -0.879277557 0.0244787147" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="right_funnel_wall6" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0209752656 -0.0391605936 0.0943418185" quat="0.330886357 0.0583441923 -0.927556213 0.163553187" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="right_funnel_wall7" type="box" size="0.0207106781 0.0015 0.0358135203" pos="-0.0424139855 -0.0276907213 0.111867723" quat="0.368288228 -0.30105739 -0.834622845 0.277728168" material="funnel" contype="2" conaffinity="0" condim="3" friction="0.8 0.005 0.0001"/>
+                <geom name="right_funnel_bracket" type="capsule" fromto="0 0 0 0 0 0.12" size="0.012" material="tool" contype="0" conaffinity="0"/>
+                <site name="right_hand" pos="-0.0268989364 0 0.0870956352" quat="0.335990812 -0 -0.941865263 -0" size="0.01" rgba="1 0.2 0.2 1"/>
               </body>
             </body>
           </body>

@@ -47,8 +47,9 @@ class SceneParams:
 
     base_height: float = 0.84          # facts.md: WAM mounted 0.84 m above the floor
     base_half_spacing: float = 0.25    # bases (and takeoff points) at y = +-this
-    hand_forward: float = 0.90         # takeoff/touchdown points this far in front of the base (x)
+    hand_forward: float = 0.80         # takeoff/touchdown points this far in front of the base (x)
     catch_outward: float = 0.27        # touchdown this much further out (|y|) than takeoff
+    takeoff_inboard: float = 0.0       # takeoff this much inboard (|y|) of its base
     hand_height: float | None = None   # None: at shoulder height (base_height + SHOULDER_OFFSET)
     # funnel
     funnel_diameter: float = 0.100     # across the flats of the polygonal rim
@@ -56,8 +57,8 @@ class SceneParams:
     funnel_panels: int = 8
     funnel_wall_thickness: float = 0.003
     funnel_gap: float = 0.001          # clearance between a centred resting ball and the walls
-    funnel_mount: float = 0.05         # tool plate to the funnel bottom, along the tool z axis
-    funnel_tilt: float = math.radians(-64.0)  # funnel axis = tool z rotated by this about tool y
+    funnel_mount: float = 0.12         # tool plate to the funnel bottom, along the tool z axis
+    funnel_tilt: float = math.radians(-140.7344)  # funnel axis = tool z rotated by this about tool y
     funnel_mass: float = 0.315
     # balls
     n_balls: int = 12
@@ -88,12 +89,13 @@ class SceneParams:
     def takeoff_pos(self, side: str) -> np.ndarray:
         """Constant takeoff point of a hand (world): straight in front of its shoulder."""
         sign = 1.0 if side == "left" else -1.0
-        return np.array([self.hand_forward, sign * self.base_half_spacing, self.z_hand])
+        return np.array([self.hand_forward, sign * (self.base_half_spacing - self.takeoff_inboard), self.z_hand])
 
     def touchdown_pos(self, side: str) -> np.ndarray:
         """Constant touchdown point of a hand (world): outboard of its takeoff point."""
         sign = 1.0 if side == "left" else -1.0
-        return np.array([self.hand_forward, sign * (self.base_half_spacing + self.catch_outward), self.z_hand])
+        y = self.base_half_spacing - self.takeoff_inboard + self.catch_outward
+        return np.array([self.hand_forward, sign * y, self.z_hand])
 
     def park_pos(self, i: int) -> tuple[float, float, float]:
         y = (i - (self.n_balls - 1) / 2.0) * self.park_spacing
@@ -213,7 +215,7 @@ def _funnel_inertial(p: SceneParams) -> str:
 
 
 _LINK_GEOMS = {
-    "shoulder_yaw": ['<geom type="cylinder" size="0.09 0.08" pos="0 0 0.08" material="wam"/>'],
+    "shoulder_yaw": ['<geom type="cylinder" size="0.09 0.09" pos="0 0 -0.07" material="wam"/>'],
     "shoulder_pitch": ['<geom type="capsule" fromto="0 0 -0.07 0 0 0.07" size="0.07" material="wam"/>'],
     "upper_arm": ['<geom type="capsule" fromto="0 0 -0.44 0 0 -0.06" size="0.045" material="wam"/>',
                   '<geom type="sphere" pos="0.045 0 0.045" size="0.05" material="wam"/>'],
@@ -279,6 +281,10 @@ def build_xml(p: SceneParams | None = None) -> str:
         x, y, z = p.base_pos(side)
         lines.append(f'    <geom name="{side}_pedestal" type="cylinder" size="0.1 {_f(z / 2)}" pos="{_v((x, y, z / 2))}" '
                      f'material="tool" contype="0" conaffinity="0"/>')
+    for side in SIDES:
+        # constant contact-switch points of each hand (read by server.robot.switches; invisible markers)
+        lines.append(f'    <site name="{side}_touchdown" pos="{_v(p.touchdown_pos(side))}" size="0.02" rgba="0.2 1 0.2 0.4" group="4"/>')
+        lines.append(f'    <site name="{side}_takeoff" pos="{_v(p.takeoff_pos(side))}" size="0.02" rgba="1 0.2 1 0.4" group="4"/>')
     for side in SIDES:
         lines.extend(_arm(p, side))
     for i in range(p.n_balls):
