@@ -37,7 +37,7 @@ def state_graph(balls: int, max_height: int, exclude: Iterable[int] = ()) -> nx.
     return graph
 
 
-@lru_cache(maxsize=32)
+@lru_cache(maxsize=8)  # a graph at the node limit takes ~35 MB
 def cached_state_graph(balls: int, max_height: int, exclude: frozenset[int] = frozenset()) -> nx.DiGraph:
     """A frozen shared copy, for transitions and walks that ask for the same graph again and again."""
     return nx.freeze(state_graph(balls, max_height, exclude))

@@ -7,10 +7,11 @@ beat i, i + period, ... and the ball thrown at beat k with height a is thrown ag
 from __future__ import annotations
 
 import string
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 
-from server.siteswap.errors import SiteswapError
+from server.siteswap.errors import SiteswapError, SiteswapLimitError
 from server.siteswap.limits import MAX_PATTERN_LENGTH
 from server.siteswap.states import ground_state, state_to_str, throw_from
 
@@ -203,6 +204,14 @@ class Siteswap:
 
         return transition(self, f"[{state_to_str(ground_state(self.balls), max(self.max_throw, 1))}]").throws
 
+    @staticmethod
+    def _within_limits(get: Callable[[], list[int]]) -> list[int] | None:
+        """None when the state graph needed is above the graph size limit (very high, many-ball patterns)."""
+        try:
+            return get()
+        except SiteswapLimitError:
+            return None
+
     def to_dict(self) -> dict:
         """The fields of `juggling-studio check --json` and GET /api/siteswaps/{pattern}."""
         return {
@@ -215,8 +224,8 @@ class Siteswap:
             "prime": self.is_prime,
             "states": self.states(),
             "canonical": self.canonical,
-            "entry": self.entry,
-            "exit": self.exit,
+            "entry": self._within_limits(lambda: self.entry),
+            "exit": self._within_limits(lambda: self.exit),
             "error": None,
         }
 

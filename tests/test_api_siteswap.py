@@ -1,0 +1,61 @@
+"""REST routes of the siteswap core through FastAPI's TestClient: fields, and 422 for bad input."""
+
+from __future__ import annotations
+
+import pytest
+from fastapi.testclient import TestClient
+
+from server.api.app import create_app
+
+
+@pytest.fixture(scope="module")
+def client() -> TestClient:
+    return TestClient(create_app())
+
+
+def test_siteswap(client: TestClient) -> None:
+    r = client.get("/api/siteswaps/423")
+    assert r.status_code == 200
+    data = r.json()
+    assert (data["balls"], data["period"], data["max_throw"], data["valid"], data["error"]) == (3, 3, 4, True, None)
+
+
+def test_patterns(client: TestClient) -> None:
+    r = client.get("/api/patterns", params={"balls": "3-9", "max_height": 9, "max_period": 3, "exclude": "1"})
+    assert r.status_code == 200 and len(r.json()) == 71
+    r = client.get("/api/patterns", params={"balls": 3, "max_period": 2, "excited": "true"})
+    assert r.json() == ["51", "60"]
+
+
+def test_graph_and_transitions(client: TestClient) -> None:
+    r = client.get("/api/graph", params={"balls": 3, "max_height": 4})
+    assert r.status_code == 200 and len(r.json()["nodes"]) == 4
+    r = client.get("/api/transitions", params={"from": "3", "to": "9300", "max_height": 9})
+    data = r.json()
+    assert r.status_code == 200 and data["from"] == "3" and len(data["throws"]) == 1 and data["back"]
+
+
+@pytest.mark.parametrize(
+    ("url", "params", "needle"),
+    [
+        ("/api/siteswaps/432", {}, "both land at beat 4"),
+        ("/api/siteswaps/32", {}, "average 2.5 is not a whole number of balls"),
+        ("/api/siteswaps/4-3", {}, "position 2"),
+        ("/api/patterns", {"balls": 3, "max_period": 50}, "period limit"),
+        ("/api/patterns", {"balls": 3, "max_height": 1000}, "limit of 35"),
+        ("/api/patterns", {"balls": 5, "max_height": 30, "max_period": 8}, "result limit"),
+        ("/api/patterns", {"balls": 3, "ground": "true", "excited": "true"}, "exclude each other"),
+        ("/api/patterns", {}, "balls"),
+        ("/api/patterns", {"balls": "three"}, "not understood"),
+        ("/api/graph", {"balls": 10, "max_height": 30}, "limit of 20000 graph nodes"),
+        ("/api/graph", {"balls": 3, "max_height": "x"}, "max_height"),
+        ("/api/transitions", {"from": "3", "to": "53"}, "cannot add or remove balls"),
+        ("/api/transitions", {"from": "3"}, "to"),
+        ("/api/transitions", {"from": "3", "to": "441", "exclude": "1"}, "excluded"),
+    ],
+)
+def test_bad_input_is_422_with_the_explanation(client: TestClient, url: str, params: dict, needle: str) -> None:
+    r = client.get(url, params=params)
+    assert r.status_code == 422
+    detail = r.json()["detail"]
+    assert isinstance(detail, str) and needle in detail

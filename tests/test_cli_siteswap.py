@@ -1,0 +1,100 @@
+"""`juggling-studio check/patterns/transition/graph` and `bench siteswap`: JSON, text, exit codes."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from server.cli import main
+from server.siteswap import TABLE_I, analyze
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_check_json_and_text(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(capsys, "check", "423", "--json")
+    data = json.loads(out)
+    assert code == 0
+    assert {k: data[k] for k in ("pattern", "valid", "balls", "period", "max_throw", "ground", "prime", "error")} == {
+        "pattern": "423", "valid": True, "balls": 3, "period": 3, "max_throw": 4, "ground": True, "prime": False,
+        "error": None,
+    }
+    assert data["states"] == ["1110", "1101", "1110"]
+    code, out, _ = run(capsys, "check", "51")
+    assert code == 0 and "3 balls" in out and "excited" in out
+
+
+def test_check_invalid_exits_2_with_the_explanation(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, err = run(capsys, "check", "432", "--json")
+    assert code == 2
+    assert json.loads(out)["valid"] is False
+    assert "the 4 thrown at beat 0 and the 3 thrown at beat 1 both land at beat 4" in err
+    code, out, err = run(capsys, "check", "4-3")
+    assert code == 2 and out == "" and "'-' at position 2" in err
+
+
+def test_patterns_reproduce_the_facts_counts(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(capsys, "patterns", "--balls", "3-9", "--max-height", "9", "--max-period", "3",
+                       "--exclude", "1", "--json")
+    found = json.loads(out)
+    assert code == 0 and len(found) == 71
+    assert [sum(analyze(p).balls == b for p in found) for b in range(3, 10)] == [10, 15, 17, 15, 9, 4, 1]
+    code, out, _ = run(capsys, "patterns", "--balls", "5", "--max-period", "3", "--exclude", "1", "--ground")
+    assert out.split() == [p for p in TABLE_I[5] if analyze(p).is_ground]
+
+
+def test_transition_both_ways(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(capsys, "transition", "3", "423", "--max-height", "9", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["from"] == "3" and data["to"] == "423" and data["throws"] == [] and data["back"] == []
+    code, out, _ = run(capsys, "transition", "3", "9300", "--json")
+    data = json.loads(out)
+    assert len(data["throws"]) == 1 and data["back"]
+    assert data["to_state"] in analyze("9300").states(9) and data["back_states"][-1] == "111000000"
+    code, out, _ = run(capsys, "transition", "3", "9300")
+    assert "3 -> 9300" in out and "9300 -> 3" in out
+
+
+def test_graph_json(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(capsys, "graph", "--balls", "3", "--max-height", "4", "--json")
+    data = json.loads(out)
+    assert code == 0 and len(data["nodes"]) == 4 and len(data["edges"]) == 7
+    assert {"from": "1110", "to": "1101", "throw": 4} in data["edges"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["patterns", "--balls", "3", "--max-period", "9"], "period limit"),
+        (["patterns", "--balls", "3", "--max-height", "40"], "limit of 35"),
+        (["patterns", "--balls", "x"], "not understood"),
+        (["graph", "--balls", "12", "--max-height", "30"], "limit of 20000 graph nodes"),
+        (["transition", "3", "53"], "cannot add or remove balls"),
+        (["transition", "3", "43a"], "average"),
+        (["transition", "[1102]", "3"], "is not a state"),
+    ],
+)
+def test_bad_input_exits_2(capsys: pytest.CaptureFixture[str], argv: list[str], needle: str) -> None:
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and needle in err and "Traceback" not in err
+
+
+def test_bench_siteswap_prints_figures(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(capsys, "bench", "siteswap", "--repeat", "5", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["graph_5_balls_height_9_median_ms"] > 0 and data["transition_median_ms"] > 0
+    assert data["table_i_nontrivial_pairs"] == 291
+
+
+def test_console_command_exit_status_and_stderr() -> None:
+    """The real process: status 2, the explanation on stderr, no traceback."""
+    proc = subprocess.run([sys.executable, "-m", "server", "check", "432"], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "432: the 4 thrown at beat 0" in proc.stderr and "Traceback" not in proc.stderr
