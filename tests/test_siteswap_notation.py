@@ -55,7 +55,6 @@ def test_validation_explains(text: str, message: str) -> None:
     with pytest.raises(SiteswapError) as info:
         analyze(text)
     assert str(info.value) == message
-    assert check(text) | {"error": None} == check(text) | {"error": None}  # check() does not raise
     assert check(text)["valid"] is False and check(text)["error"] == message
 
 
