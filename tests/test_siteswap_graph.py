@@ -221,3 +221,21 @@ def test_throw_combinations_equal_what_random_walks_meet() -> None:
             incoming = next((walk[m] for m in range(land - 9, land + 1) if walk[m] and m + walk[m] == land), 0)
             seen.add((walk[k], incoming, walk[k + 2]))
     assert seen == set(throw_combinations())
+
+
+def test_transitions_do_not_depend_on_the_hash_seed() -> None:
+    """Equal-length paths are broken the same way in every process (the sim replays transitions)."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "from itertools import combinations; from server.siteswap import TABLE_I, transition; "
+        "print([transition(a, b).states for p in TABLE_I.values() for a, b in combinations(p, 2)])"
+    )
+    outs = {
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                       env=dict(os.environ, PYTHONHASHSEED=seed)).stdout
+        for seed in ("1", "2")
+    }
+    assert len(outs) == 1

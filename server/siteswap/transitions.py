@@ -119,7 +119,7 @@ def transition(
     graph = cached_state_graph(src.balls, max_height, excluded)
     names = [state_to_str(m, max_height) for m in src.masks]
     targets = [state_to_str(m, max_height) for m in dst.masks]
-    dist, paths = nx.multi_source_dijkstra(graph, set(names))
+    dist, paths = nx.multi_source_dijkstra(graph, list(dict.fromkeys(names)))  # ordered: same ties every run
     reachable = [(dist[t], i) for i, t in enumerate(targets) if t in dist]
     if not reachable:
         raise SiteswapError(
