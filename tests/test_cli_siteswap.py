@@ -29,6 +29,8 @@ def test_check_json_and_text(capsys: pytest.CaptureFixture[str]) -> None:
     assert data["states"] == ["1110", "1101", "1110"]
     code, out, _ = run(capsys, "check", "51")
     assert code == 0 and "3 balls" in out and "excited" in out
+    code, out, _ = run(capsys, "check", "kk2")  # 14 balls, height 20: entry and exit graphs are too large
+    assert code == 0 and "not computed" in out
 
 
 def test_check_invalid_exits_2_with_the_explanation(capsys: pytest.CaptureFixture[str]) -> None:

@@ -61,8 +61,12 @@ def _cmd_check(args: argparse.Namespace) -> int:
     if not args.json:
         kind = "ground" if result["ground"] else "excited"
         prime = "prime" if result["prime"] else "not prime"
-        entry = throws_to_str(result["entry"]) or "none needed"
-        exit_ = throws_to_str(result["exit"]) or "none needed"
+        entry, exit_ = (
+            "not computed (state graph above the size limit)"
+            if throws is None
+            else throws_to_str(throws) or "none needed"
+            for throws in (result["entry"], result["exit"])
+        )
         print(f"{result['pattern']}: valid, {result['balls']} balls, period {result['period']}, "
               f"highest throw {result['max_throw']}, {kind}, {prime}, canonical {result['canonical']}")
         print(f"states: {' '.join(result['states'])}")
