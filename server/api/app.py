@@ -10,13 +10,16 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
 from server import __version__
+from server.api.studio import StudioConfig, studio_lifespan
 
 
-def create_app() -> FastAPI:
+def create_app(config: StudioConfig | None = None) -> FastAPI:
+    """`config` starts the studio's services (live view, run pool) with the app; None: REST only."""
     app = FastAPI(
         title="Juggling Studio",
         version=__version__,
         description="Siteswap planning, catch-and-throw optimization and MuJoCo juggling.",
+        lifespan=studio_lifespan(config) if config is not None else None,
     )
 
     @app.exception_handler(RequestValidationError)
@@ -30,6 +33,11 @@ def create_app() -> FastAPI:
     def health() -> dict:
         return {"status": "ok", "version": __version__}
 
+    from server.api import live_routes, runs_routes, web_routes
+
+    app.include_router(live_routes.router)
+    app.include_router(runs_routes.router)
+    app.include_router(web_routes.router)
     from server.api import siteswap_routes
 
     app.include_router(siteswap_routes.router)

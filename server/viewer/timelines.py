@@ -1,0 +1,114 @@
+"""Constraint-activation timelines of one hand's current cycle, as an SVG string.
+
+Rows are the constraints of the plan, columns its 24 steps; a cell is filled where the constraint
+is active, coloured by its margin (red = at the limit, green = far from it). The viser panel shows
+it with `gui.add_html` (SVG inside HTML needs no plotting package and costs nothing to draw).
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from typing import Any, Iterable
+
+STEPS = 24
+
+
+def constraint_rows(plan: Any) -> list[dict[str, Any]]:
+    """Normalise `plan.constraints` records to dicts: name, label, steps, margins.
+
+    A record may be a dataclass/object with attributes or a dict/tuple (name, label, steps, margins).
+    """
+    rows = []
+    for rec in getattr(plan, "constraints", None) or []:
+        if isinstance(rec, dict):
+            get = rec.get
+        elif isinstance(rec, (tuple, list)):
+            keys = ("name", "label", "steps", "margins")
+            get = dict(zip(keys, rec)).get
+        else:
+            get = lambda k, d=None, r=rec: getattr(r, k, d)  # noqa: E731
+        steps = list(get("steps", None) or get("active_steps", None) or get("active", None) or [])
+        margins = list(get("margins", None) or get("margin", None) or [])
+        rows.append(
+            {
+                "name": str(get("name", "?")),
+                "label": str(get("label", None) or get("equation", None) or ""),
+                "steps": [int(s) for s in steps],
+                "margins": [float(m) for m in margins] + [math.nan] * (len(steps) - len(margins)),
+                "enforced": bool(get("enforced", True)),
+            }
+        )
+    return rows
+
+
+EQ_TOL = 1e-6
+
+
+def _margin_colour(margin: float, scale: float, enforced: bool = True) -> str:
+    """Blue: an equality met; green, lighter towards the limit: an inequality with room; red: violated.
+
+    Grey: a constraint the preset does not enforce (its margin is still shown)."""
+    if not enforced:
+        return "#b0b0b0"
+    if not math.isfinite(margin):
+        return "#7a8ba8"
+    if abs(margin) <= EQ_TOL:
+        return "#1e88e5"
+    if margin < 0:
+        return "#e53935"
+    x = max(0.0, min(1.0, margin / scale)) if scale > 0 else 1.0
+    return f"rgb({int(200 - 160 * x)},{int(230 - 70 * x)},{int(170 - 110 * x)})"
+
+
+def timeline_svg(title: str, rows: Iterable[dict[str, Any]], cursor: float | None = None, width: int = 300) -> str:
+    """One hand's timeline; `cursor` (0..24) marks where the hand is in its cycle now."""
+    rows = list(rows)
+    label_w, cell_h, top = 96, 13, 16
+    cell_w = (width - label_w - 4) / STEPS
+    height = top + cell_h * max(1, len(rows)) + 28
+    margins = [m for r in rows for m in r["margins"] if math.isfinite(m) and m > EQ_TOL]
+    scale = sorted(margins)[len(margins) // 2] * 2 if margins else 1.0
+    out = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
+        f'font-family="sans-serif" font-size="9" data-timeline="{html.escape(title)}">',
+        f'<text x="0" y="10" font-weight="bold" font-size="10">{html.escape(title)}</text>',
+    ]
+    for k in range(STEPS + 1):
+        x = label_w + k * cell_w
+        out.append(
+            f'<line x1="{x:.1f}" y1="{top}" x2="{x:.1f}" y2="{top + cell_h * max(1, len(rows))}" '
+            f'stroke="#ddd" stroke-width="{1 if k % 6 else 1.5}"/>'
+        )
+    if not rows:
+        out.append(f'<text x="{label_w + 4}" y="{top + 10}" fill="#888">no plan yet</text>')
+    for i, row in enumerate(rows):
+        y = top + i * cell_h
+        label = row["label"]
+        name = row["name"] + (f" {label}" if label.startswith("(") else f" ({label})" if label else "")
+        out.append(f'<text x="0" y="{y + 10}"><title>{html.escape(name)}</title>{html.escape(name[:20])}</text>')
+        for step, margin in zip(row["steps"], row["margins"]):
+            if not 0 <= step < STEPS:
+                continue
+            tip = f"{name}, step {step}, margin {margin:.3g}" if math.isfinite(margin) else f"{name}, step {step}"
+            tip += "" if row["enforced"] else " (not enforced by this preset)"
+            out.append(
+                f'<rect x="{label_w + step * cell_w + 0.5:.1f}" y="{y + 1}" width="{cell_w - 1:.1f}" '
+                f'height="{cell_h - 2}" fill="{_margin_colour(margin, scale, row["enforced"])}"><title>{html.escape(tip)}</title></rect>'
+            )
+    bottom = top + cell_h * max(1, len(rows))
+    for k in (0, 6, 12, 18, 24):
+        out.append(f'<text x="{label_w + k * cell_w - 3:.1f}" y="{bottom + 10}" fill="#666">{k}</text>')
+    if cursor is not None:
+        x = label_w + max(0.0, min(STEPS, cursor)) * cell_w
+        out.append(f'<line x1="{x:.1f}" y1="{top - 2}" x2="{x:.1f}" y2="{bottom + 2}" stroke="#1565c0" stroke-width="2"/>')
+    key_y = bottom + 22
+    for k, (colour, text) in enumerate(
+        (("#1e88e5", "equality met"), ("rgb(120,195,115)", "inequality, margin"), ("#e53935", "violated"),
+         ("#b0b0b0", "off in preset"))
+    ):
+        x = 4 + k * (width - 8) / 4
+        out.append(f'<rect x="{x:.0f}" y="{key_y - 7}" width="8" height="8" fill="{colour}"/>')
+        out.append(f'<text x="{x + 11:.0f}" y="{key_y}" fill="#444">{text}</text>')
+    out.append("</svg>")
+    return "".join(out)
