@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 from fastapi.testclient import TestClient
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from server.api.app import create_app
 
@@ -59,3 +61,17 @@ def test_bad_input_is_422_with_the_explanation(client: TestClient, url: str, par
     assert r.status_code == 422
     detail = r.json()["detail"]
     assert isinstance(detail, str) and needle in detail
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    st.text(alphabet="0123456789abz[]1 ,-x", min_size=1, max_size=8),
+    st.text(alphabet="0123456789abz[]1 ,-x", min_size=1, max_size=8),
+    st.one_of(st.none(), st.integers(-3, 40)),
+)
+def test_any_input_answers_200_or_422(client: TestClient, source: str, target: str, height: int | None) -> None:
+    params = {"from": source, "to": target} | ({} if height is None else {"max_height": height})
+    for r in (client.get("/api/transitions", params=params), client.get(f"/api/siteswaps/{source.strip() or 'x'}")):
+        assert r.status_code in (200, 422), r.text
+        if r.status_code == 422:
+            assert isinstance(r.json()["detail"], str)
