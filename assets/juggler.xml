@@ -103,51 +103,51 @@
     </body>
     <body name="ball0" pos="-0.8 -0.66 0.0375">
       <freejoint name="ball0"/>
-      <geom name="ball0_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball0_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
     <body name="ball1" pos="-0.8 -0.54 0.0375">
       <freejoint name="ball1"/>
-      <geom name="ball1_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball1_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
     <body name="ball2" pos="-0.8 -0.42 0.0375">
       <freejoint name="ball2"/>
-      <geom name="ball2_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball2_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
     <body name="ball3" pos="-0.8 -0.3 0.0375">
       <freejoint name="ball3"/>
-      <geom name="ball3_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball3_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
     <body name="ball4" pos="-0.8 -0.18 0.0375">
       <freejoint name="ball4"/>
-      <geom name="ball4_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball4_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
     <body name="ball5" pos="-0.8 -0.06 0.0375">
       <freejoint name="ball5"/>
-      <geom name="ball5_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball5_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
     <body name="ball6" pos="-0.8 0.06 0.0375">
       <freejoint name="ball6"/>
-      <geom name="ball6_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball6_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
     <body name="ball7" pos="-0.8 0.18 0.0375">
       <freejoint name="ball7"/>
-      <geom name="ball7_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball7_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
     <body name="ball8" pos="-0.8 0.3 0.0375">
       <freejoint name="ball8"/>
-      <geom name="ball8_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball8_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
     <body name="ball9" pos="-0.8 0.42 0.0375">
       <freejoint name="ball9"/>
-      <geom name="ball9_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball9_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
     <body name="ball10" pos="-0.8 0.54 0.0375">
       <freejoint name="ball10"/>
-      <geom name="ball10_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball10_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
     <body name="ball11" pos="-0.8 0.66 0.0375">
       <freejoint name="ball11"/>
-      <geom name="ball11_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="3" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom name="ball11_geom" type="sphere" size="0.0375" mass="0.05" material="ball" contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"/>
     </body>
   </worldbody>
   <actuator>

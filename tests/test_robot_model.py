@@ -47,7 +47,8 @@ def test_collision_filter_only_balls_touch_robot():
     assert all(collide(g, ball) for g in funnel)
     assert not any(collide(g, floor) for g in robot)
     assert not any(collide(a, b) for a in robot for b in robot)
-    assert collide(ball, floor) and collide(ball, m.geom("ball1_geom").id)
+    assert collide(ball, floor)
+    assert collide(ball, m.geom("ball1_geom").id) == SceneParams().ball_ball_contacts
 
 
 def test_joint_ranges_and_inertias_match_mujoco():

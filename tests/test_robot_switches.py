@@ -116,3 +116,16 @@ def test_resting_ball_sits_at_the_hand_site_on_one_contact():
                     if ball in (c.geom1, c.geom2)}
         assert f"{side}_funnel_floor" in touching and len(touching) <= 3, touching
         assert all(name.startswith(f"{side}_funnel_") for name in touching), touching
+
+
+def test_flight_clearance_of_uniform_patterns_and_a_known_near_miss():
+    """Uniform patterns keep a ball diameter between balls in flight; 534's 3 passes over the 4's takeoff."""
+    from server.robot.reachability import flight_clearance
+    for a in range(3, 10):
+        assert flight_clearance((a,)) > 0.075, a
+    assert flight_clearance((5, 3, 4)) < 0.075
+
+
+def test_scene_path_is_the_asset():
+    from server.robot import scene_path
+    assert scene_path().name == "juggler.xml" and scene_path().exists()

@@ -21,8 +21,8 @@ import numpy as np
 
 from server.robot.kinematics import HandKinematics
 from server.robot.scene import SIDES, SceneParams, write_scene
-from server.robot.switches import (AXIS_TOLERANCE_DEG, ROBOT_THROWS, angle_deg, takeoff_configuration,
-                                   takeoff_velocity, touchdown_configuration, solve_ik)
+from server.robot.switches import (AXIS_TOLERANCE_DEG, ROBOT_THROWS, solve_ik, takeoff_configuration, takeoff_pos,
+                                   takeoff_velocity, touchdown_configuration)
 from server.siteswap.timing import Timing
 
 
@@ -49,6 +49,34 @@ def report(timing: Timing = Timing()) -> list[dict]:
                 "reachable": bool(to.ok and td.ok and to.axis_angle_deg <= AXIS_TOLERANCE_DEG),
             })
     return rows
+
+
+def flight_clearance(throws: tuple[int, ...], timing: Timing = Timing(), samples: int = 300) -> float:
+    """Smallest centre distance (m) between two balls in flight when `throws` is juggled periodically.
+
+    Below one ball diameter (0.075 m) the balls would touch if ball-ball contacts were on; with all
+    switch points on one lateral line this happens for some patterns (docs/robot.md).
+    """
+    n = len(throws)
+    flights = []
+    for k in range(max(4 * n, 24)):
+        a = throws[k % n]
+        if a == 0:
+            continue
+        side = "right" if k % 2 == 0 else "left"
+        flights.append((timing.time_of_beat(k), timing.flight_time(a), takeoff_pos(side), takeoff_velocity(side, a, timing)))
+    g = np.array([0.0, 0.0, -9.81])
+    best = math.inf
+    for i, (ta, fa, pa, va) in enumerate(flights):
+        for tb, fb, pb, vb in flights[i + 1:]:
+            t0, t1 = max(ta, tb), min(ta + fa, tb + fb)
+            if t1 <= t0:
+                continue
+            t = np.linspace(t0, t1, samples)[:, None]
+            xa = pa + (t - ta) * va + 0.5 * (t - ta) ** 2 * g
+            xb = pb + (t - tb) * vb + 0.5 * (t - tb) ** 2 * g
+            best = min(best, float(np.linalg.norm(xa - xb, axis=1).min()))
+    return best
 
 
 def _vertical_error(params: SceneParams, workdir: Path) -> float:
@@ -105,6 +133,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m server.robot.reachability", description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print the rows as JSON")
     ap.add_argument("--tune-tilt", action="store_true", help="compute the funnel tilt for the default SceneParams")
+    ap.add_argument("--clearance", action="store_true",
+                    help="also list the Table I patterns whose balls pass closer than a ball diameter in flight")
     args = ap.parse_args(argv)
     if args.tune_tilt:
         print(f"funnel_tilt = math.radians({math.degrees(tune_funnel_tilt()):.4f})")
@@ -115,6 +145,12 @@ def main(argv: list[str] | None = None) -> int:
         print()
     else:
         _print_table(rows)
+    if args.clearance:
+        from server.siteswap.catalog import table_i_patterns
+        close = {p: flight_clearance(tuple(int(c) for c in p)) for p in table_i_patterns()}
+        close = {p: d for p, d in close.items() if d < 0.075}
+        print(f"{len(close)} of {len(table_i_patterns())} Table I patterns bring two balls in flight closer than "
+              f"0.075 m: " + ", ".join(f"{p} ({1000 * d:.0f} mm)" for p, d in sorted(close.items(), key=lambda kv: kv[1])))
     return 0 if all(r["reachable"] for r in rows) else 1
 
 

@@ -34,9 +34,13 @@ TOOL_POS = (-0.045, -0.35, 0.0)
 TOOL_QUAT = (0.7071067811865476, 0.7071067811865476, 0.0, 0.0)
 SHOULDER_OFFSET = 0.160 + 0.186  # base to the J2 axis (the spherical shoulder centre)
 
-# Collision bits: balls collide with everything that has bit 1 (floor, balls) or bit 2 (funnels, arms);
-# funnels and arms never collide with each other or with the floor.
-BALL_TYPE, BALL_AFFINITY = 1, 3
+# Collision bits (a pair collides if contype_a & conaffinity_b or contype_b & conaffinity_a):
+# floor type 1 / affinity 1; funnels and arms type 2 / affinity 0, so they never touch each other or
+# the floor; balls type 1 (meets the floor's affinity) with affinity 2 (funnels, arms), plus bit 1
+# (other balls) only if ball-ball contacts are on. Off by default: docs/robot.md says why; the
+# simulation can switch them on at run time by setting the balls' conaffinity to 3.
+BALL_TYPE = 1
+BALL_AFFINITY_WITH_BALLS, BALL_AFFINITY_NO_BALLS = 3, 2
 FLOOR_TYPE, FLOOR_AFFINITY = 1, 1
 ROBOT_TYPE, ROBOT_AFFINITY = 2, 0
 
@@ -50,6 +54,7 @@ class SceneParams:
     hand_forward: float = 0.80         # takeoff/touchdown points this far in front of the base (x)
     catch_outward: float = 0.27        # touchdown this much further out (|y|) than takeoff
     takeoff_inboard: float = 0.0       # takeoff this much inboard (|y|) of its base
+    catch_depth: float = 0.0           # touchdown this much further forward (x) than takeoff
     hand_height: float | None = None   # None: at shoulder height (base_height + SHOULDER_OFFSET)
     # funnel
     funnel_diameter: float = 0.100     # across the flats of the polygonal rim
@@ -69,6 +74,7 @@ class SceneParams:
     contact_damping: float = 1.0e3
     friction: float = 0.8
     arm_ball_contacts: bool = True
+    ball_ball_contacts: bool = False
     timestep: float = 0.001
     # park: where unused balls rest on the floor (a row behind the robots)
     park_x: float = -0.8
@@ -95,7 +101,7 @@ class SceneParams:
         """Constant touchdown point of a hand (world): outboard of its takeoff point."""
         sign = 1.0 if side == "left" else -1.0
         y = self.base_half_spacing - self.takeoff_inboard + self.catch_outward
-        return np.array([self.hand_forward, sign * y, self.z_hand])
+        return np.array([self.hand_forward + self.catch_depth, sign * y, self.z_hand])
 
     def park_pos(self, i: int) -> tuple[float, float, float]:
         y = (i - (self.n_balls - 1) / 2.0) * self.park_spacing
@@ -287,11 +293,12 @@ def build_xml(p: SceneParams | None = None) -> str:
         lines.append(f'    <site name="{side}_takeoff" pos="{_v(p.takeoff_pos(side))}" size="0.02" rgba="1 0.2 1 0.4" group="4"/>')
     for side in SIDES:
         lines.extend(_arm(p, side))
+    ball_affinity = BALL_AFFINITY_WITH_BALLS if p.ball_ball_contacts else BALL_AFFINITY_NO_BALLS
     for i in range(p.n_balls):
         lines.append(f'    <body name="ball{i}" pos="{_v(p.park_pos(i))}">')
         lines.append(f'      <freejoint name="ball{i}"/>')
         lines.append(f'      <geom name="ball{i}_geom" type="sphere" size="{_f(p.ball_radius)}" mass="{_f(p.ball_mass)}" '
-                     f'material="ball" contype="{BALL_TYPE}" conaffinity="{BALL_AFFINITY}" condim="3" '
+                     f'material="ball" contype="{BALL_TYPE}" conaffinity="{ball_affinity}" condim="3" '
                      f'friction="{_f(p.friction)} 0.005 0.0001"/>')
         lines.append("    </body>")
     lines.append("  </worldbody>")

@@ -12,6 +12,7 @@ import functools
 import math
 from dataclasses import dataclass
 
+import casadi as ca
 import mujoco
 import numpy as np
 from scipy.optimize import least_squares
@@ -88,8 +89,19 @@ class IkSolution:
 
 
 def nominal_posture(side: str) -> np.ndarray:
-    """Elbow-up posture with the hand in front of the shoulder: the IK's first seed."""
-    return np.array([0.0, 1.25, 0.0, 0.87])
+    """Elbow-up posture with the hand in front of its shoulder near the switch points: the IK's first seed."""
+    check_side(side)
+    return np.array([0.0, 1.0, 0.0, 1.45])
+
+
+@functools.lru_cache(maxsize=8)
+def _ik_function(hk: HandKinematics) -> ca.Function:
+    """(q, position, axis) -> (residual, Jacobian) in one call: the least-squares loop is call-bound."""
+    q, p, a = ca.SX.sym("q", 4), ca.SX.sym("p", 3), ca.SX.sym("a", 3)
+    x, e = hk.fk(q)
+    mid, half = 0.5 * (hk.q_min + hk.q_max), 0.5 * (hk.q_max - hk.q_min)
+    r = ca.vertcat(1e3 * (x - p), e - a, 1e-3 * (q - mid) / half)
+    return ca.Function("ik", [q, p, a], [r, ca.jacobian(r, q)])
 
 
 def _polish_position(hk: HandKinematics, q: np.ndarray, position: np.ndarray) -> np.ndarray:
@@ -104,31 +116,25 @@ def _polish_position(hk: HandKinematics, q: np.ndarray, position: np.ndarray) ->
 
 
 def solve_ik(hk: HandKinematics, position: np.ndarray, axis: np.ndarray,
-             seeds: list[np.ndarray] | None = None) -> IkSolution:
-    """Hand at `position` exactly (weighted 1e3), funnel axis as close to `axis` as the 4 DoF allow.
+             seeds: list[np.ndarray] | None = None, min_margin: float = 0.2) -> IkSolution:
+    """Hand at `position` exactly, funnel axis as close to `axis` as the 4 DoF allow.
 
-    A weak pull to the centre of the joint ranges picks the posture with the most margin among the
-    one-parameter family (the elbow's circle) that reaches the point.
+    A weak pull to the centre of the joint ranges picks, among the one-parameter family of postures
+    that reach the point (the elbow's circle), the one with margin. Seeds are tried in order (the
+    given ones, then the nominal posture, then three random perturbations of it); the first solution
+    that is exact, inside the ranges by `min_margin` and within 0.01 deg of the previous best wins early.
     """
+    position = np.asarray(position, dtype=float)
     axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    mid, half = 0.5 * (hk.q_min + hk.q_max), 0.5 * (hk.q_max - hk.q_min)
+    fun = _ik_function(hk)
     lo, hi = hk.q_min + 1e-9, hk.q_max - 1e-9
-
-    def residual(q):
-        x, e = hk.fk(q)
-        return np.concatenate([1e3 * (np.array(x).ravel() - position), np.array(e).ravel() - axis,
-                               1e-3 * (q - mid) / half])
-
-    def jac(q):
-        jx, je = hk.jac(q)
-        return np.vstack([1e3 * np.array(jx), np.array(je), np.diag(1e-3 / half)])
-
-    seeds = seeds if seeds is not None else []
-    seeds = list(seeds) + [nominal_posture(hk.side)] + [
-        np.clip(nominal_posture(hk.side) + d, lo, hi) for d in np.random.default_rng(0).normal(0, 0.6, (3, 4))]
+    nominal = nominal_posture(hk.side)
+    seeds = list(seeds or []) + [nominal] + [
+        np.clip(nominal + d, lo, hi) for d in np.random.default_rng(0).normal(0, 0.6, (3, 4))]
     best = None
     for q0 in seeds:
-        r = least_squares(residual, np.clip(q0, lo, hi), jac=jac, bounds=(hk.q_min, hk.q_max),
+        r = least_squares(lambda q: np.array(fun(q, position, axis)[0]).ravel(), np.clip(q0, lo, hi),
+                          jac=lambda q: np.array(fun(q, position, axis)[1]), bounds=(hk.q_min, hk.q_max),
                           xtol=1e-12, ftol=1e-12, gtol=1e-12)
         q = _polish_position(hk, r.x, position)
         x, e = hk.fk(q)
@@ -136,6 +142,9 @@ def solve_ik(hk: HandKinematics, position: np.ndarray, axis: np.ndarray,
                          angle_deg(np.array(e).ravel(), axis),
                          float(np.min(np.minimum(q - hk.q_min, hk.q_max - q))))
         key = (sol.position_error > 1e-6, sol.axis_angle_deg - 10 * sol.limit_margin)
+        if best is not None and sol.ok and sol.limit_margin > min_margin and best[1].ok \
+                and abs(sol.axis_angle_deg - best[1].axis_angle_deg) < 0.01:
+            return sol if key < best[0] else best[1]
         if best is None or key < best[0]:
             best = (key, sol)
     return best[1]
