@@ -48,6 +48,7 @@ class ComputedTorque:
         self._vec = np.zeros(scene.model.nv)
         self._res = np.zeros(scene.model.nv)
         self.max_error = 0.0  # largest joint tracking error seen since the last reset (rad)
+        self.record: list[np.ndarray] | None = None  # bench: set to a list to keep every step's ctrl
 
     def run(self, q_ref: np.ndarray, qd_ref: np.ndarray, qdd_ref: np.ndarray, track: bool = False) -> None:
         """Advance len(q_ref) physics steps, one reference row per step.
@@ -71,5 +72,7 @@ class ComputedTorque:
             ctrl[acts] = res[ds] + bias[ds] - passive[ds]
             if track:  # q is a view: compare before the step moves it
                 worst = max(worst, float(np.max(np.abs(q - q_ref[i]))))
+            if self.record is not None:
+                self.record.append(ctrl.copy())
             step2(m, d)
         self.max_error = worst

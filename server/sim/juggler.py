@@ -88,11 +88,26 @@ def switch_points(side: str) -> tuple[np.ndarray, np.ndarray]:
     return switches.takeoff_pos(side), switches.touchdown_pos(side)
 
 
+_PLANNERS: dict[tuple[str, int], tuple[Any, dict]] = {}
+
+
 def default_planner_factory(preset: str) -> Callable[[str], Any]:
+    """Real planners, one per hand and thread, built once (loading the compiled solver takes
+    seconds). Why the library reset: the planner keeps the first solution of each throw combination
+    as a warm start; starting every session from the same library snapshot keeps a run a function
+    of its configuration and seed (a library saved to disk in between still changes it)."""
+
     def make(side: str) -> Any:
         from server.planner import Planner
 
-        return Planner(side)
+        key = (side, threading.get_ident())
+        if key not in _PLANNERS:
+            planner = Planner(side)
+            _PLANNERS[key] = (planner, dict(getattr(planner, "library", {})))
+        planner, snapshot = _PLANNERS[key]
+        if hasattr(planner, "library"):
+            planner.library = dict(snapshot)
+        return planner
 
     return make
 
@@ -102,8 +117,9 @@ class Juggler:
 
     def __init__(self, preset: str = "full", seed: int = 0, scene: Scene | None = None,
                  planner_factory: Callable[[str], Any] | None = None,
-                 disabled: Iterable[str] = ()) -> None:
+                 disabled: Iterable[str] = (), ball_collisions: bool = False) -> None:
         self.preset, self.seed = preset, seed
+        self.ball_collisions = ball_collisions
         self.disabled = frozenset(disabled)
         self.scene = scene or load_scene()
         self.model = self.scene.model
@@ -255,6 +271,7 @@ class Juggler:
         self.stream = stream
         b = stream.balls
         m, d = self.model, self.data
+        self._park_unused(b)
         mujoco.mj_resetData(m, d)
         self.step = 0
         self.beat = 0
@@ -270,6 +287,7 @@ class Juggler:
         self.ref: dict[str, tuple[int, np.ndarray, np.ndarray, np.ndarray]] = {}
         self.stats = RunStats()
         self.plan_wall = 0.0
+        self.controller.max_error = 0.0
         # right hand: takeoff of beat 0 (throw a_0) with its ball moving along
         a0 = self.throws[0]
         q_r, qd_r, qdd_r = self._takeoff_state("right", 0, a0)
@@ -293,9 +311,27 @@ class Juggler:
             if j == 0:  # resting in the right hand at its takeoff: moving with the hand
                 p, v = self.kin["right"].pose(q_r)[0], self.kin["right"].jacobian(q_r) @ qd_r
             self._set_ball(j, p, v)
-        for j in range(b, self.scene.n_balls):  # unused balls keep their parking place on the floor
-            pass
         mujoco.mj_forward(m, d)
+
+    def _park_unused(self, balls: int) -> None:
+        """Take the balls this session does not juggle out of the physics: they keep their parking
+        place (the model's qpos0), with no contacts and no gravity. Why: resting on the floor, the
+        unused balls of a 3-ball pattern were a third of the collision work of every step.
+
+        Ball-ball contacts are off unless `ball_collisions` (choice, docs/simulation.md): the paper's
+        ball schedule ignores inter-ball collisions, and in this scene an incoming 3 crosses the
+        thrower's takeoff point just as that hand sends up a 4 (423, and every start into a pattern
+        whose first throw is even). Removing the bits a ball's contype shares with its conaffinity
+        keeps ball-floor and ball-robot contacts and drops ball-ball."""
+        m, sc = self.model, self.scene
+        if not hasattr(self, "_ball_contact0"):
+            self._ball_contact0 = [(int(m.geom_contype[g]), int(m.geom_conaffinity[g])) for g in sc.ball_geom]
+        for j, (g, body) in enumerate(zip(sc.ball_geom, sc.ball_body)):
+            used = j < balls
+            ct, ca = self._ball_contact0[j] if used else (0, 0)
+            m.geom_contype[g] = ct
+            m.geom_conaffinity[g] = ca if self.ball_collisions else ca & ~ct
+            m.body_gravcomp[body] = 0.0 if used else 1.0
 
     def _takeoff_state(self, side: str, beat: int, throw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Joint state at the end of an ideal throw: the planner's own when it has one (so the first
@@ -358,11 +394,15 @@ class Juggler:
         self.ref[side] = (start_step, rq, rqd, rqdd)
         self.plans[side] = plan
 
-    def ref_rows(self, side: str, step: int, count: int = 1):
+    def ref_rows(self, side: str, step: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The reference (q, qd, qdd) of a hand at a step."""
         start, rq, rqd, rqdd = self.ref[side]
         i = step - start
-        if count == 1:
-            return rq[i], rqd[i], rqdd[i]
+        return rq[i], rqd[i], rqdd[i]
+
+    def _ref_block(self, side: str, step: int, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        start, rq, rqd, rqdd = self.ref[side]
+        i = step - start
         return rq[i:i + count], rqd[i:i + count], rqdd[i:i + count]
 
     # ------------------------------------------------------------------ the beat
@@ -404,7 +444,8 @@ class Juggler:
             self.flights[ball] = Flight(ball, a, k, k + a)
             self._events.append(SimEvent("throw", now, k, side, ball, a))
         # commit the throw two beats ahead: the hand plans for it now
-        self.throws[k + 2] = self.stream.next_throw()  # type: ignore[union-attr]
+        if k + 2 not in self.throws:  # (the start commits beats 0..2 at once)
+            self.throws[k + 2] = self.stream.next_throw()  # type: ignore[union-attr]
         nxt = self.throws[k + 2]
         inc_ball = self.due.get(k + 2)
         incoming = self._ball_state(inc_ball) if inc_ball is not None else None
@@ -446,16 +487,28 @@ class Juggler:
         order = self.scene.order
         while n > 0:
             c = min(n, CHECK_EVERY)
-            rows = [self.ref_rows(s, self.step, c) for s in order]
+            rows = [self._ref_block(s, self.step, c) for s in order]
             q = np.concatenate([rows[0][0], rows[1][0]], axis=1)
             qd = np.concatenate([rows[0][1], rows[1][1]], axis=1)
             qdd = np.concatenate([rows[0][2], rows[1][2]], axis=1)
             self.controller.run(q, qd, qdd)
             self.step += c
             n -= c
+            self._sample_tracking_error()
             self._check_balls_now()
             if self.drops:
                 return
+
+    def _sample_tracking_error(self) -> None:
+        """Joint tracking error every CHECK_EVERY steps (the per-step check costs a numpy op a step)."""
+        err = 0.0
+        for s in self.scene.order:
+            start, rq, _, _ = self.ref[s]
+            i = self.step - start
+            if i < len(rq):
+                sl = self.scene.side_dofs(s)
+                err = max(err, float(np.max(np.abs(self.data.qpos[self.scene.arm_qpos[sl]] - rq[i]))))
+        self.controller.max_error = max(self.controller.max_error, err)
 
     def _check_balls_now(self) -> None:
         d, sc = self.data, self.scene
