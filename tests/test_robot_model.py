@@ -114,3 +114,27 @@ def test_mass_matrix_and_bias_match_mujoco(side):
         mujoco.mj_fullM(m, d, full)
         assert np.allclose(pin.crba(arm.model, data, q), full[np.ix_(va, va)], atol=1e-10)
         assert np.allclose(pin.rnea(arm.model, data, q, qd, np.zeros(4)), d.qfrc_bias[va], atol=1e-9)
+
+
+def test_site_in_nested_fixed_bodies_is_corrected(tmp_path):
+    """Move the hand site two fixed bodies deeper: pin 4.1.0 alone misplaces it (by ~0.4 m); ours matches MuJoCo."""
+    import xml.etree.ElementTree as ET
+    root = ET.parse(ASSET_PATH).getroot()
+    tool = next(b for b in root.iter("body") if b.get("name") == "left_tool")
+    site = next(s for s in tool.findall("site") if s.get("name") == "left_hand")
+    tool.remove(site)
+    outer = ET.SubElement(tool, "body", {"name": "nest_a", "pos": "0.01 -0.02 0.03", "quat": "0.9238795 0 0.3826834 0"})
+    inner = ET.SubElement(outer, "body", {"name": "nest_b", "pos": "-0.005 0.004 0.02", "quat": "0.9659258 0.258819 0 0"})
+    inner.append(site)
+    path = tmp_path / "nested.xml"
+    ET.ElementTree(root).write(path)
+    m = mujoco.MjModel.from_xml_path(str(path))
+    d = mujoco.MjData(m)
+    arm = load_arm("left", path)
+    qa, _ = mujoco_joint_ids(m, "left")
+    for q in np.random.default_rng(1).uniform(arm.q_min, arm.q_max, (5, 4)):
+        d.qpos[qa] = q
+        mujoco.mj_kinematics(m, d)
+        pose = arm.hand_pose(q)
+        assert np.allclose(pose.translation, d.site("left_hand").xpos, atol=1e-7)
+        assert np.allclose(pose.rotation, d.site("left_hand").xmat.reshape(3, 3), atol=1e-7)
