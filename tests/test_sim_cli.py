@@ -1,0 +1,74 @@
+"""`juggling-studio run` refuses what the robot cannot do before anything runs, and answers --json."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from server.sim.runs import RunConfig, RunConfigError, check_config
+from server.sim.schedule import ThrowStream
+
+
+def _cli(*args: str, env_home: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "JUGGLING_STUDIO_HOME": env_home}
+    return subprocess.run([sys.executable, "-m", "server", *args], capture_output=True, text=True, env=env,
+                          timeout=600)
+
+
+@pytest.mark.parametrize("args, words", [
+    (["run", "531"], ["1-throw"]),
+    (["run", "a"], ["above the highest throw 9"]),  # a = 10
+    (["run", "cccccccccccc"], ["above the highest throw"]),
+    (["run", "--walk", "--balls", "13"], ["scene has only 12"]),
+    (["run", "--between", "3", "4"], ["same number of balls"]),
+    (["run", "3", "423"], ["--sequence", "--between"]),
+    (["run", "3a"], ["not a whole number"]),
+    (["run", "423", "--preset", "fast"], ["unknown preset", "baseline"]),
+    (["run", "423", "--catches", "0"], ["positive"]),
+    (["run"], ["give a pattern"]),
+])
+def test_refusals_name_the_reason(tmp_path, args, words) -> None:
+    out = _cli(*args, "--no-progress", env_home=str(tmp_path))
+    assert out.returncode == 2, out
+    for w in words:
+        assert w in out.stderr, out.stderr
+    assert "Traceback" not in out.stderr
+    assert not list((tmp_path / "results").glob("*.json")) if (tmp_path / "results").exists() else True
+
+
+def test_more_balls_than_the_scene_is_refused() -> None:
+    with pytest.raises(RunConfigError, match="scene has only 4"):
+        check_config(RunConfig(patterns=("5",)), scene_balls=4)
+
+
+@pytest.mark.slow
+def test_run_json_reports_the_contract_fields(tmp_path) -> None:
+    out = _cli("run", "3", "--catches", "8", "--seed", "2", "--json", env_home=str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    for key in ("catches", "drops", "preset", "seed", "sim_seconds", "wall_seconds"):
+        assert key in result
+    assert result["catches"] == 8 and result["drops"] == [] and result["seed"] == 2
+    assert "catch" in out.stderr  # the tqdm bar went to stderr
+    saved = json.loads(open(result["file"]).read())
+    assert saved["catches"] == 8
+
+
+def test_throw_streams_follow_requests() -> None:
+    s = ThrowStream(3)
+    assert [s.next_throw() for _ in range(3)] == [3, 3, 3]
+    entry = s.request_pattern("504")
+    seq = [s.next_throw() for _ in range(len(entry) + 6)]
+    assert seq[:len(entry)] == entry and "".join(map(str, seq[len(entry):len(entry) + 3])) in ("504", "045", "450")
+    a, b = ThrowStream(5), ThrowStream(5)
+    a.request_walk(1)
+    b.request_walk(1)
+    walk = [a.next_throw() for _ in range(50)]
+    assert walk == [b.next_throw() for _ in range(50)] and 1 not in walk and max(walk) <= 9
+    c = ThrowStream(5)
+    c.request_walk(2)
+    assert [c.next_throw() for _ in range(50)] != walk

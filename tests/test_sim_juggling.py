@@ -1,0 +1,83 @@
+"""Juggling in MuJoCo with the real planner: catches counted by the physics, drops detected with a
+reason, runs reproducible from their configuration and seed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from server.sim.fallback import GlidePlanner
+from server.sim.juggler import Juggler
+from server.sim.runs import RunConfig, execute_run
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(autouse=True)
+def _home(tmp_path, monkeypatch):
+    monkeypatch.setenv("JUGGLING_STUDIO_HOME", str(tmp_path))
+
+
+def test_three_ball_cascade_juggles_20_catches_under_full() -> None:
+    j = Juggler(preset="full")
+    j.start("3")
+    first = j.data.qpos.copy()
+    j.advance(0.24 * 26)
+    assert not j.drops, j.drops
+    assert j.catches >= 20
+    kinds = [e.kind for e in j.events]
+    assert kinds.count("catch") >= 20 and "drop" not in kinds
+    # every ball really moved through the air: the three used balls changed hands many times
+    assert set(j.stats.catches_by_throw) == {3}
+    assert not np.allclose(first, j.data.qpos)
+    assert j.controller.max_error < 0.01  # rad, through the impacts of catches
+
+
+def test_a_ball_the_hands_do_not_go_to_meet_is_a_drop_with_a_reason() -> None:
+    # the glide planner keeps each hand where it is: the ball arriving at beat 1 is not caught
+    j = Juggler(planner_factory=GlidePlanner)
+    j.start("3")
+    j.advance(3.0)
+    assert len(j.drops) == 1
+    drop = j.drops[0]
+    assert drop.ball == 1 and drop.hand == "left" and drop.throw == 3
+    assert "missed the funnel" in drop.reason or "floor" in drop.reason
+    assert j.time < 0.5  # judged at the takeoff the ball should have made (beat 1), then stopped
+    assert [e.kind for e in j.events][-1] == "drop"
+
+
+def test_restart_after_a_drop_starts_clean() -> None:
+    j = Juggler(planner_factory=GlidePlanner)
+    j.start("3")
+    j.advance(1.0)
+    assert j.drops
+    j.restart()
+    assert not j.drops and j.time == 0.0 and j.catches == 0
+    assert j.current_state.startswith("[111")
+
+
+def test_same_config_and_seed_give_the_same_result() -> None:
+    config = RunConfig(kind="pattern", patterns=("3",), catches=12, seed=3)
+    a = execute_run(config)
+    b = execute_run(config)
+    assert a.deterministic_part() == b.deterministic_part()
+    assert a.catches == 12 and a.completed and not a.drops
+    assert a.touchdown_error_mm["3"]["count"] >= 12
+    assert a.file.endswith(".json")
+    # a walk too (it may drop: the same drop, at the same beat, both times)
+    walk = RunConfig(kind="walk", balls=3, max_height=5, catches=12, seed=3)
+    assert execute_run(walk).deterministic_part() == execute_run(walk).deterministic_part()
+
+
+def test_live_api_reports_state_arcs_and_plans() -> None:
+    j = Juggler()
+    j.start("3")
+    j.advance(1.0)
+    assert j.current_state.startswith("[111")
+    assert [a for _, _, a in j.upcoming_throws] == [3, 3]
+    arcs = j.ball_arcs()
+    assert arcs and all(pts.shape[1] == 3 for pts in arcs.values())
+    assert set(j.current_plans) == {"left", "right"}
+    j.request_pattern("423")
+    j.advance(0.24 * 6)
+    assert [a for _, _, a in j.upcoming_throws][-1] in (4, 2, 3)
