@@ -108,8 +108,8 @@ def _bench(args: argparse.Namespace) -> int:
         print(json.dumps(rows, indent=1))
         return 0
     print(f"{'pattern':>8} {'balls':>5} {'loop x RT':>10} {'raw mj_step x RT':>17} {'ratio':>6} "
-          f"{'plan ms':>8} {'ctrl+phys us/step':>18} {'catches':>8}")
+          f"{'plan ms':>8} {'ctrl+phys us/step':>18} {'catches':>8} {'drops':>6}")
     for r in rows:
         print(f"{r['pattern']:>8} {r['balls']:>5} {r['loop_rtf']:>10.1f} {r['raw_rtf']:>17.1f} "
-              f"{r['ratio']:>6.2f} {r['plan_ms_mean']:>8.1f} {r['step_us']:>18.1f} {r['catches']:>8}")
+              f"{r['ratio']:>6.2f} {r['plan_ms_mean']:>8.1f} {r['step_us']:>18.1f} {r['catches']:>8} {r['drops']:>6}")
     return 0
