@@ -93,8 +93,8 @@ def test_jacobian_and_graph_size():
         dq[k] = 1e-6
         assert np.allclose(jx[:, k], (hk.position(q + dq) - hk.position(q - dq)) / 2e-6, atol=1e-7)
         assert np.allclose(je[:, k], (hk.axis(q + dq) - hk.axis(q - dq)) / 2e-6, atol=1e-7)
-    assert hk.fk.n_instructions() < 300
-    assert hk.fk_full.n_instructions() < 1500
+    assert hk.fk.n_instructions() < 150
+    assert hk.fk_full.n_instructions() < 400
     # SX functions embed in an MX graph as the optimizer uses them
     qs = ca.MX.sym("q", 4)
     assert ca.Function("g", [qs], [hk.fk(qs)[0]])(q).shape == (3, 1)

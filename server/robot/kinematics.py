@@ -3,7 +3,8 @@
 pip's `pin` has no `pinocchio.casadi`, so the chain world <- base <- M_1 Rz(q1) <- ... <- M_4 Rz(q4) <- hand
 is rebuilt here with one cos/sin pair per joint: the expression graph stays small, and the
 optimizer's derivatives (it calls these 24 times per solve) stay cheap. Velocities and
-accelerations come from forward-mode directional derivatives (`jtimes`), not full Jacobians.
+accelerations come from a forward recursion of angular and linear motion (`chain_motion`), which is
+about half the graph of differentiating the position twice with `jtimes`.
 """
 
 from __future__ import annotations
@@ -36,23 +37,56 @@ def _const(m: np.ndarray) -> ca.DM:
     return ca.DM(m)
 
 
+def _joint_axis(arm: ArmModel, j: int) -> int:
+    name = arm.model.joints[j].shortname()
+    if name not in _AXES:
+        raise ValueError(f"joint {j} of {arm.side} is {name}: only revolute x/y/z joints are supported")
+    return _AXES[name]
+
+
 def chain_pose(arm: ArmModel, q: ca.SX) -> tuple[ca.SX, ca.SX]:
     """World rotation and position of the hand site as SX expressions of q (4x1)."""
+    r, x, *_ = chain_motion(arm, q)
+    return r, x
+
+
+def chain_motion(arm: ArmModel, q: ca.SX, qd: ca.SX | None = None, qdd: ca.SX | None = None):
+    """Hand pose and, given qd and qdd, its velocity and classical acceleration, by forward recursion.
+
+    Per joint (world frame): the origin moves with the parent's angular motion,
+    v_i = v_{i-1} + w_{i-1} x d_i, a_i = a_{i-1} + dw_{i-1} x d_i + w_{i-1} x (w_{i-1} x d_i), and
+    w_i = w_{i-1} + z_i qd_i, dw_i = dw_{i-1} + z_i qdd_i + w_{i-1} x z_i qd_i. This is about half the
+    expression graph of differentiating x(q) twice with jtimes (317 vs 558 instructions).
+    Returns (R, x, xd, xdd, w); the last three are None without qd.
+    """
     r = _const(arm.base.rotation)
     p = _const(arm.base.translation)
+    moving = qd is not None
+    zero = ca.SX.zeros(3, 1)
+    w, dw, v, a = zero, zero, zero, zero
     for j in range(1, N_JOINTS + 1):
-        joint = arm.model.joints[j]
-        name = joint.shortname()
-        if name not in _AXES:
-            raise ValueError(f"joint {j} of {arm.side} is {name}: only revolute x/y/z joints are supported")
+        axis = _joint_axis(arm, j)
         placement: pin.SE3 = arm.model.jointPlacements[j]
-        p = p + r @ _const(placement.translation)
+        d = r @ _const(placement.translation)
+        if moving:
+            v = v + ca.cross(w, d)
+            a = a + ca.cross(dw, d) + ca.cross(w, ca.cross(w, d))
+        p = p + d
         r = r @ _const(placement.rotation)
-        qi = q[joint.idx_q]
-        r = r @ _rot(_AXES[name], ca.cos(qi), ca.sin(qi))
-    p = p + r @ _const(arm.hand_in_j4.translation)
+        i = arm.model.joints[j].idx_q
+        if moving:
+            z = r[:, axis]
+            dw = dw + z * qdd[i] + ca.cross(w, z) * qd[i]
+            w = w + z * qd[i]
+        r = r @ _rot(axis, ca.cos(q[i]), ca.sin(q[i]))
+    d = r @ _const(arm.hand_in_j4.translation)
+    x = p + d
     r = r @ _const(arm.hand_in_j4.rotation)
-    return r, p
+    if not moving:
+        return r, x, None, None, None
+    xd = v + ca.cross(w, d)
+    xdd = a + ca.cross(dw, d) + ca.cross(w, ca.cross(w, d))
+    return r, x, xd, xdd, w
 
 
 class HandKinematics:
@@ -72,13 +106,13 @@ class HandKinematics:
         q, qd, qdd = (ca.SX.sym(n, N_JOINTS) for n in ("q", "qd", "qdd"))
         r, x = chain_pose(self.arm, q)
         e = r[:, 2]
-        xd = ca.jtimes(x, q, qd)
-        ed = ca.jtimes(e, q, qd)
-        xdd = ca.jtimes(xd, q, qd) + ca.jtimes(xd, qd, qdd)
-        self.fk = ca.Function(f"{side}_fk", [q], [x, e], ["q"], ["x", "e_h"])
-        self.fk_full = ca.Function(f"{side}_fk_full", [q, qd, qdd], [x, xd, xdd, e, ed],
+        _, _, xd, xdd, w = chain_motion(self.arm, q, qd, qdd)
+        ed = ca.cross(w, e)
+        # common-subexpression elimination trims another ~20-40 % off the graphs and their derivatives
+        self.fk = ca.Function(f"{side}_fk", [q], ca.cse([x, e]), ["q"], ["x", "e_h"])
+        self.fk_full = ca.Function(f"{side}_fk_full", [q, qd, qdd], ca.cse([x, xd, xdd, e, ed]),
                                    ["q", "qd", "qdd"], ["x", "xd", "xdd", "e_h", "e_h_d"])
-        self.jac = ca.Function(f"{side}_jac", [q], [ca.jacobian(x, q), ca.jacobian(e, q)],
+        self.jac = ca.Function(f"{side}_jac", [q], ca.cse([ca.jacobian(x, q), ca.jacobian(e, q)]),
                                ["q"], ["J_x", "J_e"])
         self.pose = ca.Function(f"{side}_pose", [q], [r, x], ["q"], ["R", "x"])
 
