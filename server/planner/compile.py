@@ -30,8 +30,18 @@ def _build(c_file: Path, so_file: Path) -> None:
     os.replace(tmp, so_file)
 
 
-def compiled_nlpsol(name: str, plugin: str, nlp: dict, opts: dict, verbose: bool = False) -> ca.Function:
-    """nlpsol whose derivative functions run from a cached shared library (compiled on first use)."""
+def compiled_library(name: str, plugin: str, nlp: dict, opts: dict, verbose: bool = False) -> Path:
+    """Path of the shared library of the nlpsol's derivative functions (compiled on first use).
+
+    The key hashes the serialized problem (cheap: no Hessian is built when the library exists)."""
+    fn = ca.Function("key", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]])
+    key = hashlib.sha256((fn.serialize() + plugin + ca.__version__ + " ".join(CFLAGS)).encode()).hexdigest()[:20]
+    folder = cache_dir() / "planner"
+    folder.mkdir(parents=True, exist_ok=True)
+    so_file = folder / f"{name}_{key}.so"
+    if so_file.exists():
+        return so_file
+    t0 = time.perf_counter()
     proto = ca.nlpsol(name, plugin, nlp, {**opts, "expand": True})
     with tempfile.TemporaryDirectory() as tmp:
         cwd = os.getcwd()
@@ -40,18 +50,7 @@ def compiled_nlpsol(name: str, plugin: str, nlp: dict, opts: dict, verbose: bool
             proto.generate_dependencies(f"{name}.c")
         finally:
             os.chdir(cwd)
-        code = Path(tmp, f"{name}.c").read_text()
-    key = hashlib.sha256((code + ca.__version__ + " ".join(CFLAGS)).encode()).hexdigest()[:20]
-    folder = cache_dir() / "planner"
-    folder.mkdir(parents=True, exist_ok=True)
-    so_file = folder / f"{name}_{key}.so"
-    if not so_file.exists():
-        c_file = folder / f"{name}_{key}.c"
-        tmp_c = c_file.with_suffix(f".{os.getpid()}.tmp")
-        tmp_c.write_text(code)
-        os.replace(tmp_c, c_file)
-        t0 = time.perf_counter()
-        _build(c_file, so_file)
-        if verbose:
-            print(f"compiled {so_file.name} in {time.perf_counter() - t0:.1f} s")
-    return ca.nlpsol(name, plugin, str(so_file), opts)
+        _build(Path(tmp, f"{name}.c"), so_file)
+    if verbose:
+        print(f"compiled {so_file.name} in {time.perf_counter() - t0:.1f} s")
+    return so_file

@@ -36,12 +36,14 @@ TAKEOFF_AXIS_DEG = 15.0     # funnel axis within this of the takeoff velocity
 JOINT_MARGIN = 0.01         # rad kept from each joint range end (the cubic between knots may bulge)
 QD_MAX = 20.0               # rad/s, every joint (a 3-to-9 transition needs ~14 rad/s at joint 2)
 
-# Premature-contact schedule d(t) (9): at most D_CONTACT, shrinking to 0 at touchdown for the ball to be
-# caught (S_APPROACH m/s), and growing from 0 like J_DEPART t^3 / 6 for a ball that starts in the hand
-# (the one just released: the hand must leave it along the funnel axis, eq. 6).
+# Premature-contact schedule d(t) (9): at most D_CONTACT; for the ball to be caught it shrinks to 0 at
+# touchdown like APPROACH_FRACTION |b_d(t_TD)| (t_TD - t): a hand waiting at the touchdown point keeps
+# twice that, a hand rushing at the ball (head-on) violates it. For a ball that starts in the hand (the
+# one just released) it grows from 0 like J_DEPART t^3 / 6 (the hand leaves it along the axis, eq. 6).
 D_CONTACT = 0.15            # m, ball centre to hand site: funnel radius 0.05 + ball radius 0.0375 + margin
-S_APPROACH = 1.5            # m/s
+APPROACH_FRACTION = 0.5
 J_DEPART = 1000.0           # m/s^3
+D_IN_HAND = 0.06            # m: the just-released ball (a 2 hops only 7 cm) is kept clear, not far
 D_NEAR = 0.10               # a ball closer than this to the hand at t = 0 is "in the hand"
 # Incoming-3 schedules (10)(11): the hand stays below the incoming 3-ball and horizontally within
 # D_HORZ_0 + S_HORZ (t_TD - t) of it, so it goes under it, never over and around.
@@ -85,6 +87,7 @@ class CycleContext:
     slot_in_hand: np.ndarray        # (N_BALL_SLOTS,) bool: ball within D_NEAR of the hand at t = 0
     q_lower: np.ndarray
     q_upper: np.ndarray
+    touchdown_speed: float = 0.0    # |b_d| of the incoming ball at the nominal touchdown
 
     @property
     def catches(self) -> bool:
@@ -126,13 +129,6 @@ def _margin_distance(r: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> float:
             out.append(d - math.sqrt(li))
         if ui < INF:
             out.append(math.sqrt(ui) - d)
-    return float(min(out)) if out else INF
-
-
-def _margin_angle(r: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> float:
-    """Rows are cosines bounded above: the margin in degrees of angle."""
-    out = [math.degrees(math.acos(float(np.clip(ri, -1, 1))) - math.acos(float(np.clip(ui, -1, 1))))
-           for ri, ui in zip(r, ub) if ui < INF]
     return float(min(out)) if out else INF
 
 
@@ -200,8 +196,11 @@ def _horizontal(s: KnotSymbols) -> ca.SX:
 
 
 def _rollout(s: KnotSymbols) -> ca.SX:
+    """e_h . w + sin(alpha) |w| <= 0 with w = g - x_dd, i.e. angle(e_h, w) >= 90 deg + alpha, written
+    without dividing by |w| (better conditioned where the hand falls at nearly g) and with a smoothed
+    norm (differentiable at w = 0, where it demands a little pull into the funnel)."""
     w = ca.DM(GRAVITY) - s.xdd
-    return ca.dot(s.e, w) / ca.sqrt(ca.dot(w, w) + ROLLOUT_EPS)
+    return ca.dot(s.e, w) + math.sin(ALPHA) * ca.sqrt(ca.dot(w, w) + ROLLOUT_EPS)
 
 
 # ---- bounds ----------------------------------------------------------------------------------------
@@ -244,9 +243,9 @@ def contact_distance(c: CycleContext, slot: int, t: float) -> float:
     """The schedule d(t) of (9) for one ball slot (0 = the ball caught at touchdown)."""
     d = D_CONTACT
     if slot == 0:
-        d = min(d, S_APPROACH * max(T_TD - t, 0.0))
+        d = min(d, APPROACH_FRACTION * c.touchdown_speed * max(T_TD - t, 0.0))
     if c.slot_in_hand[slot]:
-        d = min(d, J_DEPART * t**3 / 6.0)
+        d = min(d, D_IN_HAND, J_DEPART * t**3 / 6.0)
     return d
 
 
@@ -285,7 +284,7 @@ def _horizontal_bounds(c: CycleContext, k: int) -> Bounds | None:
 def _rollout_bounds(c: CycleContext, k: int) -> Bounds | None:
     if not c.catches:
         return None
-    return np.array([-INF]), np.array([-math.sin(ALPHA)])   # cos(angle) <= cos(90 deg + alpha)
+    return np.array([-INF]), np.array([0.0])
 
 
 def _joint_pos_bounds(c: CycleContext, k: int) -> Bounds | None:
@@ -320,8 +319,8 @@ CONSTRAINTS: tuple[Constraint, ...] = (
                window="vacant time, incoming 3-balls", units="m"),
     Constraint("incoming3-horizontal", "(11)", VACANT_KNOTS, 1, _horizontal_bounds, _horizontal,
                margin=_margin_distance, window="vacant time, incoming 3-balls", units="m"),
-    Constraint("roll-out", "(12)", DWELL_KNOTS, 1, _rollout_bounds, _rollout, margin=_margin_angle,
-               window="dwell time [t_TD, t_TO), while a ball is held", units="deg"),
+    Constraint("roll-out", "(12)", DWELL_KNOTS, 1, _rollout_bounds, _rollout,
+               window="dwell time [t_TD, t_TO), while a ball is held", units="m/s^2"),
     Constraint("joint-position", "limits", ALL_KNOTS, 4, _joint_pos_bounds, kind="x", block="q",
                window="every knot", units="rad"),
     Constraint("joint-velocity", "limits", ALL_KNOTS, 4, _joint_vel_bounds, kind="x", block="qd",

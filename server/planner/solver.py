@@ -24,7 +24,7 @@ from server.planner import BallArc, CycleRequest
 from server.planner.constraints import (
     BY_NAME, CONSTRAINTS, D_NEAR, N_BALL_SLOTS, CycleContext, constraint_names,
 )
-from server.planner.compile import compiled_nlpsol
+from server.planner.compile import compiled_library
 from server.planner.hand import HandModel, from_robot
 from server.planner.plan import ConstraintRecord, Plan
 from server.planner.problem import BLOCKS, N_DYN, NP, NW, NZ, Problem
@@ -65,6 +65,7 @@ class _Solution:
     w: np.ndarray
     lam_g: np.ndarray
     lam_x: np.ndarray
+    z0: np.ndarray          # the start state it was solved from
 
 
 class Planner:
@@ -78,12 +79,9 @@ class Planner:
         self.problem = Problem(self.hand)
         nlp = self.problem.nlp()
         name = f"planner_{side}"
-        if compiled:
-            self._cold = compiled_nlpsol(name, "ipopt", nlp, IPOPT_OPTS)
-            self._warm = compiled_nlpsol(name, "ipopt", nlp, {**IPOPT_OPTS, **WARM_OPTS})
-        else:
-            self._cold = ca.nlpsol(name, "ipopt", nlp, IPOPT_OPTS)
-            self._warm = ca.nlpsol(name, "ipopt", nlp, {**IPOPT_OPTS, **WARM_OPTS})
+        source = str(compiled_library(name, "ipopt", nlp, IPOPT_OPTS)) if compiled else nlp
+        self._cold = ca.nlpsol(name, "ipopt", source, IPOPT_OPTS)
+        self._warm = ca.nlpsol(name, "ipopt", source, {**IPOPT_OPTS, **WARM_OPTS})
         self._lq = _LQGuess(self.problem)
         self.library: dict[tuple, _Solution] = {}
         self._library_key = f"{side}_{self.hand.fingerprint()}_{_problem_hash(self.problem)}"
@@ -138,8 +136,9 @@ class Planner:
             in_hand[s] = np.linalg.norm(b0 - x0) < D_NEAR
         v_to = np.asarray(self.hand.takeoff_velocity(req.next_throw), float)
         p[NZ + 6 * N_BALL_SLOTS:] = v_to / np.linalg.norm(v_to) if req.next_throw else np.array([0, 0, 1.0])
+        speed = float(np.linalg.norm(req.incoming.at(T_TD)[1])) if req.incoming is not None else 0.0
         ctx = CycleContext(req.prev_throw, inc_throw, req.next_throw, self.hand.b_takeoff, v_to, active,
-                           in_hand, self.hand.q_lower, self.hand.q_upper)
+                           in_hand, self.hand.q_lower, self.hand.q_upper, speed)
         return ctx, p, inc_throw
 
     def _nearest_others(self, others: list[BallArc], x0: np.ndarray) -> list[BallArc]:
@@ -167,13 +166,17 @@ class Planner:
         total_ms, attempts = 0.0, 0
         start = self.library.get(key) if warm != "lq" else None
         tries = ([("library", start)] if start is not None else []) + [("lq", None)]
+        tries += [("neighbour", sol) for sol in self._neighbours(key, start)]
         for how, sol in tries:
             attempts += 1
             if sol is None:
                 args = dict(x0=self._lq.guess(self.hand, p, ctx))
                 solver = self._cold
             else:
-                args = dict(x0=sol.w, lam_g0=sol.lam_g, lam_x0=sol.lam_x)
+                # shift the stored solution by the LQ response to the change of start state: the
+                # dynamics rows hold again and the first steps already bend towards the new start
+                w0 = sol.w + self._lq.shift(p[:NZ] - sol.z0)
+                args = dict(x0=w0, lam_g0=sol.lam_g, lam_x0=sol.lam_x)
                 solver = self._warm
             t0 = time.perf_counter()
             out = solver(p=p, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx, **args)
@@ -187,8 +190,17 @@ class Planner:
                 break
         if ok and key not in self.library:
             with self._lock:
-                self.library[key] = _Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel())
+                self.library[key] = _Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel(),
+                                              p[:NZ].copy())
         return self._make_plan(req, ctx, inc, enforced, p, w, stats, total_ms, viol, ok, how, attempts)
+
+    def _neighbours(self, key: tuple, skip, n: int = 3) -> list[_Solution]:
+        """Library solutions of the nearest other triples of the same preset (a homotopy seed when
+        the LQ guess fails: e.g. 2-then-8 solves from 2-then-7's solution)."""
+        near = sorted(((abs(k[0] - key[0]) + abs(k[1] - key[1]) + abs(k[2] - key[2]), k)
+                       for k in self.library if k[3:] == key[3:] and k != key
+                       and (k[1] == 0) == (key[1] == 0)), key=lambda t: t[0])
+        return [self.library[k] for _, k in near[:n] if self.library[k] is not skip]
 
     def _violation(self, w, p, lbg, ubg, lbx, ubx) -> float:
         g = np.asarray(self.problem.evaluate(w, p)[0]).ravel()
@@ -245,7 +257,8 @@ class Planner:
                 if name.endswith("_w"):
                     base = name[:-2]
                     key = _parse_key(base)
-                    self.library[key] = _Solution(data[base + "_w"], data[base + "_g"], data[base + "_x"])
+                    self.library[key] = _Solution(data[base + "_w"], data[base + "_g"], data[base + "_x"],
+                                                  data[base + "_z"])
         except Exception:  # a corrupt cache is rebuilt, never fatal
             self.library.clear()
 
@@ -256,6 +269,7 @@ class Planner:
         for key, sol in self.library.items():
             base = _key_name(key)
             arrays[base + "_w"], arrays[base + "_g"], arrays[base + "_x"] = sol.w, sol.lam_g, sol.lam_x
+            arrays[base + "_z"] = sol.z0
         fd, tmp = tempfile.mkstemp(dir=f.parent, suffix=".npz")
         os.close(fd)
         np.savez(tmp, **arrays)
@@ -293,8 +307,11 @@ class _LQGuess:
         self.hess = np.asarray(ca.evalf(ca.hessian(problem.f, w)[0]))
         grad = ca.gradient(problem.f, w)
         dyn = problem.g[:N_DYN]
-        self._grad0 = ca.Function("grad0", [z0], [ca.substitute(grad, w, ca.DM.zeros(NW))])
-        self._dyn0 = ca.Function("dyn0", [z0], [ca.substitute(dyn, w, ca.DM.zeros(NW))])
+        self._grad_expr = ca.substitute(grad, w, ca.DM.zeros(NW))
+        self._dyn_expr = ca.substitute(dyn, w, ca.DM.zeros(NW))
+        self._z0, self._shift = z0, None
+        self._grad0 = ca.Function("grad0", [z0], [self._grad_expr])
+        self._dyn0 = ca.Function("dyn0", [z0], [self._dyn_expr])
         a_dyn = np.asarray(ca.evalf(ca.jacobian(dyn, w)))
         self._kkt = {}
         for catches in (False, True):
@@ -320,6 +337,16 @@ class _LQGuess:
         qdd = np.linalg.pinv(jac) @ (GRAVITY - bias)
         self._term[throw] = (q, qd, qdd)
         return q, qd, qdd
+
+    def shift(self, dz0: np.ndarray) -> np.ndarray:
+        """Change of the LQ trajectory for a change dz0 of the start state (all targets kept)."""
+        if self._shift is None:
+            inv, m = self._kkt[True]
+            grad_map = np.asarray(ca.evalf(ca.jacobian(self._grad_expr, self._z0)))
+            dyn_map = np.asarray(ca.evalf(ca.jacobian(self._dyn_expr, self._z0)))
+            rhs = np.vstack([-grad_map, -dyn_map, np.zeros((m - dyn_map.shape[0], NZ))])
+            self._shift = (inv @ rhs)[:NW]
+        return self._shift @ dz0
 
     def terminal(self, hand: HandModel, throw: int):
         return tuple(a.copy() for a in self._terminal_cached(hand, throw))
