@@ -30,7 +30,7 @@ def other_side(side: str) -> str:
 
 
 def catching_side(side: str, throw: int) -> str:
-    """Who catches an `throw` thrown by `side`: odd throws cross, even ones return."""
+    """The hand that catches a `throw` thrown by `side`: odd throws cross, even ones return."""
     return other_side(side) if throw % 2 else check_side(side)
 
 
