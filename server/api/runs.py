@@ -188,15 +188,6 @@ class RunStore:
             return cur.rowcount
 
 
-def _write_result_file(run_id: str, result: Any) -> None:
-    """The result also as a JSON file, written atomically, for tools that read files."""
-    folder = paths.results_dir() / "runs"
-    folder.mkdir(parents=True, exist_ok=True)
-    tmp = folder / f".{run_id}.json.tmp"
-    tmp.write_text(json.dumps(result, indent=1))
-    os.replace(tmp, folder / f"{run_id}.json")
-
-
 def _jsonable(result: Any) -> Any:
     """RunResult is JSON-serializable by contract; accept a dataclass or an object with to_dict()."""
     if hasattr(result, "to_dict"):
@@ -236,8 +227,8 @@ def worker_main(db: str, run_id: str, home: str | None) -> None:
     try:
         from server.sim.runs import RunConfig, execute_run
 
-        result = _jsonable(execute_run(RunConfig(**run["config"]), progress, should_stop))
-        _write_result_file(run_id, result)
+        # execute_run also writes the result file (atomically) under results_dir().
+        result = _jsonable(execute_run(RunConfig.from_dict(run["config"]), progress, should_stop))
         store.finish(run_id, CANCELLED if should_stop() else DONE, result)
     except Exception as exc:  # noqa: BLE001 - the run failed; the studio keeps going and says why
         store.finish(run_id, CANCELLED if should_stop() else FAILED, error=f"{type(exc).__name__}: {exc}")

@@ -7,9 +7,7 @@ from typing import Any, Literal
 from fastapi import APIRouter, HTTPException, Request
 from pydantic import BaseModel, ConfigDict, Field
 
-from server.siteswap.notation import analyze
 from server.viewer.graph_view import MAX_HEIGHT
-from server.viewer.patterns import validate_pattern
 
 router = APIRouter(prefix="/api/runs", tags=["runs"])
 
@@ -26,39 +24,23 @@ class RunRequest(BaseModel):
     balls: int | None = Field(None, ge=1, le=MAX_HEIGHT, description="for a walk")
     max_height: int = Field(MAX_HEIGHT, ge=2, le=MAX_HEIGHT)
     catches: int = Field(100, ge=1, le=100_000, description="stop after this many catches (or at the first drop)")
-    preset: str | None = Field(None, max_length=40, description="constraint preset of the planner")
+    preset: str = Field("full", max_length=40, description="constraint preset of the planner (GET /api/live lists)")
     seed: int = Field(0, ge=0, le=2**31 - 1)
 
 
 def _check(body: RunRequest) -> dict[str, Any]:
-    """The config to store, or ValueError naming the problem and the fix."""
-    need = {"pattern": (1, 1), "sequence": (2, 50), "between": (2, 2), "walk": (0, 0)}[body.kind]
-    if not need[0] <= len(body.patterns) <= need[1]:
-        want = {"pattern": "exactly one pattern", "sequence": "two or more patterns",
-                "between": "exactly two patterns", "walk": "no patterns (give balls instead)"}[body.kind]
-        raise ValueError(f"a {body.kind} run takes {want} in 'patterns', got {len(body.patterns)}")
-    patterns = [validate_pattern(p) for p in body.patterns]
-    for p in patterns:
-        if max(analyze(p).throws) > body.max_height:
-            raise ValueError(f"{p} throws higher than max_height {body.max_height}; raise max_height")
-    if body.kind == "between" and analyze(patterns[0]).balls != analyze(patterns[1]).balls:
-        raise ValueError(
-            f"{patterns[0]} and {patterns[1]} juggle different numbers of balls; "
-            "a transition needs patterns of the same ball count"
-        )
-    if body.kind == "walk" and body.balls is None:
-        raise ValueError("a walk run needs 'balls' (e.g. 5, as in the paper)")
-    config = body.model_dump()
-    config["patterns"] = patterns
-    try:  # the simulation's own checks, where it has them (presets, limits)
-        from server.sim.runs import RunConfig
+    """The config to store, or RunConfigError (a ValueError) naming the problem and the fix.
 
-        RunConfig(**config)
-    except ImportError:
-        pass
-    except TypeError as exc:
-        raise ValueError(f"run config not accepted: {exc}") from None
-    return config
+    The simulation's own check (`check_config`: the siteswap core's validation plus what the robot
+    can throw and the scene can hold) decides, so the REST API and the CLI refuse the same things.
+    """
+    from server.sim.runs import RunConfig, check_config
+
+    config = RunConfig.from_dict(body.model_dump(exclude_none=True))
+    parsed = check_config(config)
+    if body.kind != "walk":  # store the patterns as the core writes them
+        config = RunConfig.from_dict({**config.to_dict(), "patterns": [str(s) for s in parsed]})
+    return config.to_dict()
 
 
 @router.post("", status_code=202)

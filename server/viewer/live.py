@@ -33,6 +33,8 @@ from server.viewer.timelines import STEPS, constraint_rows, timeline_svg
 BEAT_S = 0.24
 CYCLE_S = 2 * BEAT_S
 SIM_CHUNK_S = 0.02
+RUNNING_START_CATCHES = 4
+"""Catches of the ground pattern after a restart before the juggler turns into the chosen pattern."""
 TRACE_S = 0.6
 """How much of each ball's past path is drawn."""
 DROP_PAUSE_S = 1.0
@@ -106,6 +108,9 @@ class LiveView:
         self._last_drop_wall: float | None = None
         self._pending_transition: dict[str, Any] | None = None
         self._cycle_start: dict[str, float] = {}
+        self.target_visits = 0
+        self._last_state: str | None = None
+        self._resume_pattern: str | None = None
         self.transition_latencies: list[float] = []
         self.message = ""
         self.error: str | None = None
@@ -402,6 +407,7 @@ class LiveView:
 
     def _apply_pattern(self, pattern: str, asked: float) -> None:
         self.target_state = None
+        self._resume_pattern = None
         if self.juggler is not None:
             try:
                 self.juggler.request_pattern(pattern)
@@ -422,6 +428,7 @@ class LiveView:
             self._show_error(str(exc))
             return
         self.target_state = state
+        self.target_visits = 0
         self._pending_transition = {"asked": asked}
         self.gui_message.content = f"**Flying to [{state}]**, then a loop through it"
 
@@ -437,8 +444,18 @@ class LiveView:
         self._build_engine()
 
     def _restart(self) -> None:
+        """Start over from the ground state with the current pattern (a clicked target is forgotten:
+        flying a transition straight out of the start is what is most likely to drop again)."""
         if self.juggler is not None:
-            self.juggler.restart()
+            ground = str(self._balls_in_play())
+            if self.pattern == ground:
+                self.juggler.restart()
+            else:
+                # A running start: the cascade/fountain first, then the shortest transition into the
+                # pattern, which the juggler flies more reliably than a pattern's entry from rest.
+                self.juggler.start(ground)
+                self._resume_pattern = self.pattern
+        self.target_state = None
         self._last_drop_wall = None
 
     # ----- the loop ---------------------------------------------------------------------------
@@ -479,6 +496,10 @@ class LiveView:
                 self._sim_time += step
                 self._rt_window.append((now, self._sim_time))
                 self._watch_events(self.juggler.poll_events(), time.monotonic())
+                self._watch_state()
+                if self._resume_pattern and self.juggler.catches >= RUNNING_START_CATCHES:
+                    self.juggler.request_pattern(self._resume_pattern)
+                    self._resume_pattern = None
                 self._watch_drops(now)
             self._update_scene(now)
             self._rate.tick(now)
@@ -500,6 +521,14 @@ class LiveView:
             self._catches_total += catches
             self._drops_total += drops
             self._restart()
+
+    def _watch_state(self) -> None:
+        """Count the beats spent in a clicked target state (polling /api/live may miss a short visit)."""
+        state = self._current_state()
+        if state != self._last_state:
+            self._last_state = state
+            if state is not None and state == self.target_state:
+                self.target_visits += 1
 
     def _watch_events(self, events: list[Any], now: float) -> None:
         """Note each side's cycle start (for the timeline cursor) and the first throw after a request."""
@@ -553,6 +582,7 @@ class LiveView:
             "balls": self._balls_in_play(),
             "state": self._current_state(),
             "target_state": self.target_state,
+            "target_visits": self.target_visits,
             "loop_states": analyze(self.pattern).states(MAX_HEIGHT),
             "path": list(path) if path else [],
             "upcoming_throws": list(upcoming) if upcoming is not None else [],

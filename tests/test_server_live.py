@@ -1,0 +1,79 @@
+"""The studio on one origin against a real server: page, relayed viser client and websocket, /api/live."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+
+import pytest
+import viser
+import websockets
+
+pytestmark = pytest.mark.slow
+
+
+def wait_live(studio, predicate, timeout=60.0) -> dict:
+    deadline = time.monotonic() + timeout
+    live: dict = {}
+    while time.monotonic() < deadline:
+        live = studio.get("/api/live").json()
+        if predicate(live):
+            return live
+        time.sleep(0.2)
+    raise AssertionError(f"live view did not get there in {timeout} s: {live}")
+
+
+def test_page_and_viser_client_on_one_origin(live_studio) -> None:
+    page = live_studio.get("/")
+    assert page.status_code == 200 and 'src="/viser/"' in page.text and 'href="/docs"' in page.text
+    client = live_studio.get("/viser/")
+    assert client.status_code == 200 and "<html" in client.text.lower() and len(client.content) > 100_000
+    assert live_studio.get("/viser/../pyproject.toml").status_code == 404
+    assert live_studio.get("/docs").status_code == 200
+
+
+def test_websocket_is_relayed_to_viser(live_studio) -> None:
+    """Two clients at once through the relay each get the scene (viser's msgpack frames)."""
+    url = live_studio.url.replace("http://", "ws://") + "/viser"
+
+    async def receive_frames(n: int) -> int:
+        async with websockets.connect(url, subprotocols=[f"viser-v{viser.__version__}"], max_size=None) as ws:
+            assert ws.subprotocol == f"viser-v{viser.__version__}"
+            got = 0
+            while got < n:
+                frame = await asyncio.wait_for(ws.recv(), timeout=30)
+                assert isinstance(frame, bytes) and len(frame) > 16
+                got += 1
+            return got
+
+    async def two() -> list[int]:
+        return await asyncio.gather(receive_frames(20), receive_frames(20))
+
+    assert asyncio.run(two()) == [20, 20]
+
+
+def test_live_juggles_and_takes_a_typed_siteswap(live_studio) -> None:
+    live = wait_live(live_studio, lambda s: s.get("simulating") and s.get("catches", 0) >= 3)
+    assert live["balls"] == 3 and live["view_updates_per_s"] >= 20
+
+    bad = live_studio.post("/api/live", json={"pattern": "432"})
+    assert bad.status_code == 422 and "both land at beat 4" in bad.json()["detail"]
+    assert live_studio.get("/api/live").json()["pattern"] == live["pattern"]  # nothing else changed
+    assert live_studio.post("/api/live", json={"speed": 7}).status_code == 422
+    assert live_studio.post("/api/live", json={"state": "110000000"}).status_code == 422  # 2 balls, not 3
+
+    assert live_studio.post("/api/live", json={"pattern": "423"}).status_code == 200
+    loop = {"110100000", "111000000"}
+    after = wait_live(live_studio, lambda s: s["pattern"] == "423" and s["state"] in loop and s["catches"] > 0)
+    assert after["transition_latency_s"] is not None and after["loop_states"]
+
+    graph = live_studio.get("/api/live/graph").json()
+    assert graph["balls"] == 3 and len(graph["nodes"]) == 84
+    target = "101010000"  # excited; not on the loop of 423
+    assert live_studio.post("/api/live", json={"state": target}).json()["error"] is None
+    # The transition is under way once the committed throws lead there (the path shown on the page),
+    # or the juggler has already been in the target state.
+    flying = wait_live(
+        live_studio, lambda s: s["target_visits"] > 0 or (s["path"] and s["path"][-1] == target), timeout=30
+    )
+    assert flying["target_state"] == target or flying["target_visits"] > 0
