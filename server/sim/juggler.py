@@ -34,6 +34,9 @@ from server.sim.start import ArmKinematics, ballistic
 IN_HAND = 0.02  # m: ball centre within this of the hand site = resting in the funnel
 WRONG_HAND = 0.03
 FLOOR_Z = BALL_RADIUS + 0.01
+# A ball whose centre came this close to the site touched the funnel (rim edge ~56 mm from the
+# site: 50 mm radius, ~25 mm above a resting ball's centre; plus the ball radius).
+RIM_REACH = 0.056 + BALL_RADIUS
 CHECK_EVERY = 20  # steps between floor / in-hand checks (cheap: vectorized over the balls)
 TIMING = Timing()
 T_TD = TIMING.t_cycle - TIMING.dwell  # nominal touchdown, in cycle time (0.24 s)
@@ -79,6 +82,7 @@ class Flight:
     due: int
     seen_in_hand: bool = False
     closest: float = float("inf")
+    last_rel: np.ndarray | None = None  # ball minus catching-hand position at the previous check
 
 
 def switch_points(side: str) -> tuple[np.ndarray, np.ndarray]:
@@ -322,7 +326,7 @@ class Juggler:
         ball schedule ignores inter-ball collisions, and in this scene an incoming 3 crosses the
         thrower's takeoff point just as that hand sends up a 4 (423, and every start into a pattern
         whose first throw is even). Removing the bits a ball's contype shares with its conaffinity
-        keeps ball-floor and ball-robot contacts and drops ball-ball."""
+        keeps ball-floor and ball-robot contacts and drops ball-ball; adding them puts ball-ball in."""
         m, sc = self.model, self.scene
         if not hasattr(self, "_ball_contact0"):
             self._ball_contact0 = [(int(m.geom_contype[g]), int(m.geom_conaffinity[g])) for g in sc.ball_geom]
@@ -330,7 +334,7 @@ class Juggler:
             used = j < balls
             ct, ca = self._ball_contact0[j] if used else (0, 0)
             m.geom_contype[g] = ct
-            m.geom_conaffinity[g] = ca if self.ball_collisions else ca & ~ct
+            m.geom_conaffinity[g] = ca | ct if self.ball_collisions else ca & ~ct
             m.body_gravcomp[body] = 0.0 if used else 1.0
 
     def _takeoff_state(self, side: str, beat: int, throw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -436,6 +440,8 @@ class Juggler:
                     reason = f"landed in the wrong hand ({other})"
                 elif fl.seen_in_hand:
                     reason = "bounced out of the funnel"
+                elif fl.closest < RIM_REACH:
+                    reason = f"bounced off the funnel rim (closest {1000 * fl.closest:.0f} mm)"
                 else:
                     reason = f"missed the funnel (closest {1000 * fl.closest:.0f} mm)"
                 self._drop(ball, side, reason)
@@ -517,11 +523,19 @@ class Juggler:
             z = d.qpos[sc.ball_qpos[b] + 2]
             fl = self.flights[b]
             if z < FLOOR_Z:
-                self._drop(b, hand_of_beat(fl.due), "hit the floor")
+                how = ("hit the floor after bouncing out of the funnel" if fl.seen_in_hand else
+                       f"hit the floor after bouncing off the funnel rim (closest {1000 * fl.closest:.0f} mm)"
+                       if fl.closest < RIM_REACH else "hit the floor")
+                self._drop(b, hand_of_beat(fl.due), how)
                 return
             if now >= TIMING.time_of_beat(fl.due) - TIMING.dwell - 0.03 and fl.thrown * self.spb < self.step:
-                p = d.qpos[sc.ball_qpos[b]:sc.ball_qpos[b] + 3]
-                dist = float(np.linalg.norm(p - self._site(hand_of_beat(fl.due))))
+                rel = d.qpos[sc.ball_qpos[b]:sc.ball_qpos[b] + 3] - self._site(hand_of_beat(fl.due))
+                dist = float(np.linalg.norm(rel))
+                if fl.last_rel is not None:  # closest point of the straight path since the last check
+                    seg = rel - fl.last_rel
+                    u = float(np.clip(-np.dot(fl.last_rel, seg) / max(float(np.dot(seg, seg)), 1e-12), 0, 1))
+                    fl.closest = min(fl.closest, float(np.linalg.norm(fl.last_rel + u * seg)))
+                fl.last_rel = rel.copy()
                 fl.closest = min(fl.closest, dist)
                 fl.seen_in_hand |= dist < IN_HAND
 

@@ -1,0 +1,33 @@
+"""Campaign summary and figures from real (short) runs."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from server.evaluation.campaign import campaign_configs, run_campaign
+from server.evaluation.plots import make_plots
+from server.sim.runs import RunConfig
+
+pytestmark = pytest.mark.slow
+
+
+def test_campaign_writes_a_summary_and_plots(tmp_path, monkeypatch) -> None:
+    monkeypatch.setenv("JUGGLING_STUDIO_HOME", str(tmp_path))
+    configs = [RunConfig("pattern", ("3",), catches=5), RunConfig("pattern", ("5",), catches=5)]
+    summary = run_campaign("mini", configs)
+    saved = json.loads((tmp_path / "results" / "campaign-mini.json").read_text())
+    assert saved["completed"] == summary["completed"] == 2
+    assert [r["catches"] for r in saved["runs"]] == [5, 5]
+    paths = make_plots()
+    assert len(paths) == 3 and all(p.stat().st_size > 1000 for p in paths)
+
+
+def test_named_campaigns() -> None:
+    must = campaign_configs("must-show", catches=1000)
+    assert [c.label for c in must[:3]] == ["3", "42", "423"]
+    assert must[-1].kind == "walk" and must[-1].catches == 10000 and must[-1].balls == 5
+    assert {c.preset for c in campaign_configs("baseline")} == {"baseline"}
+    with pytest.raises(ValueError, match="unknown campaign"):
+        campaign_configs("everything")
