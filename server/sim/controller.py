@@ -44,6 +44,9 @@ class ComputedTorque:
     def __init__(self, scene: Scene, data: mujoco.MjData, kp: float = KP, kd: float = KD) -> None:
         if scene.model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
             raise ValueError("the controller splits mj_step into step1/step2, which RK4 does not allow")
+        if not all(isinstance(x, slice) for x in (scene.qpos_slice, scene.dof_slice, scene.act_slice)):
+            raise ValueError("the arm joints and motors must be consecutive in the model (the controller works "
+                             "on views of MjData): put both arms before the balls in the MJCF")
         self.scene, self.data, self.kp, self.kd = scene, data, kp, kd
         self._vec = np.zeros(scene.model.nv)
         self._res = np.zeros(scene.model.nv)
@@ -57,22 +60,31 @@ class ComputedTorque:
         """
         m, d, sc = self.scene.model, self.data, self.scene
         kp, kd = self.kp, self.kd
-        qs, ds, acts = sc.qpos_slice, sc.dof_slice, sc.act_slice
         # Folding the reference terms once per block leaves 2 multiplies per step.
         ff = qdd_ref + kp * q_ref + kd * qd_ref
-        vec, res = self._vec, self._res
-        qpos, qvel, bias, passive, ctrl = d.qpos, d.qvel, d.qfrc_bias, d.qfrc_passive, d.ctrl
+        # Views into MjData made once: per step only ufuncs writing into preallocated memory
+        # (each numpy call on 8 numbers costs about a microsecond; temporaries cost more).
+        q, qd = d.qpos[sc.qpos_slice], d.qvel[sc.dof_slice]
+        vec, res = self._vec[sc.dof_slice], self._res[sc.dof_slice]
+        bias, passive, ctrl = d.qfrc_bias[sc.dof_slice], d.qfrc_passive[sc.dof_slice], d.ctrl[sc.act_slice]
+        tmp = np.empty_like(vec)
+        full_vec, full_res = self._vec, self._res
         step1, step2, mulm = mujoco.mj_step1, mujoco.mj_step2, mujoco.mj_mulM
+        mul, sub, add = np.multiply, np.subtract, np.add
         worst = self.max_error
+        record = self.record
         for i in range(len(ff)):
             step1(m, d)
-            q = qpos[qs]
-            vec[ds] = ff[i] - kp * q - kd * qvel[ds]
-            mulm(m, d, res, vec)
-            ctrl[acts] = res[ds] + bias[ds] - passive[ds]
+            mul(q, kp, out=vec)
+            mul(qd, kd, out=tmp)
+            add(vec, tmp, out=vec)
+            sub(ff[i], vec, out=vec)
+            mulm(m, d, full_res, full_vec)
+            add(res, bias, out=ctrl)
+            sub(ctrl, passive, out=ctrl)
             if track:  # q is a view: compare before the step moves it
                 worst = max(worst, float(np.max(np.abs(q - q_ref[i]))))
-            if self.record is not None:
-                self.record.append(ctrl.copy())
+            if record is not None:
+                record.append(d.ctrl.copy())
             step2(m, d)
         self.max_error = worst
