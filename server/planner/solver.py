@@ -165,6 +165,8 @@ class Planner:
         key = (req.prev_throw, inc or 0, req.next_throw, req.preset, tuple(sorted(req.disabled)))
         total_ms, attempts = 0.0, 0
         start = self.library.get(key) if warm != "lq" else None
+        if start is None and warm != "lq":   # the same triple under another preset: closer than LQ
+            start = next((s for k, s in self.library.items() if k[:3] == key[:3]), None)
         tries = ([("library", start)] if start is not None else []) + [("lq", None)]
         tries += [("neighbour", sol) for sol in self._neighbours(key, start)]
         for how, sol in tries:
