@@ -81,3 +81,31 @@ def test_live_api_reports_state_arcs_and_plans() -> None:
     j.request_pattern("423")
     j.advance(0.24 * 6)
     assert [a for _, _, a in j.upcoming_throws][-1] in (4, 2, 3)
+
+
+def test_ball_ball_contacts_follow_the_option() -> None:
+    for on in (False, True):
+        j = Juggler(planner_factory=GlidePlanner, ball_collisions=on)
+        j.start("5")
+        m, g = j.model, j.scene.ball_geom
+        a, b = g[0], g[1]
+        collide = bool(m.geom_contype[a] & m.geom_conaffinity[b]) or bool(m.geom_contype[b] & m.geom_conaffinity[a])
+        assert collide == on
+        assert m.geom_contype[g[7]] == m.geom_conaffinity[g[7]] == 0  # unused ball: out of the physics
+        floor = next(iter(j.scene.floor_geoms))
+        assert m.geom_contype[a] & m.geom_conaffinity[floor] or m.geom_contype[floor] & m.geom_conaffinity[a]
+
+
+def test_request_state_flies_there_and_loops_through_it() -> None:
+    j = Juggler()
+    j.start("3")
+    j.advance(0.5)
+    throws = j.request_state("[110100000]")
+    assert throws  # not on the cascade's loop: a transition first
+    seen = set()
+    for _ in range(12):
+        j.advance(0.24)
+        seen.add(j.current_state)
+        if j.drops:
+            break
+    assert "[110100000]" in seen  # the state of the graph was really juggled through
