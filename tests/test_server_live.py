@@ -64,8 +64,9 @@ def test_live_juggles_and_takes_a_typed_siteswap(live_studio) -> None:
 
     assert live_studio.post("/api/live", json={"pattern": "423"}).status_code == 200
     loop = {"110100000", "111000000"}
-    after = wait_live(live_studio, lambda s: s["pattern"] == "423" and s["state"] in loop and s["catches"] > 0)
-    assert after["transition_latency_s"] is not None and after["loop_states"]
+    after = wait_live(live_studio, lambda s: s["pattern"] == "423" and s["transition_latency_s"] is not None)
+    assert after["transition_latency_s"] < 2.0 and after["loop_states"] == ["111000000", "110100000", "111000000"]
+    wait_live(live_studio, lambda s: s["pattern"] == "423" and s["state"] in loop and s["catches"] > 0)
 
     graph = live_studio.get("/api/live/graph").json()
     assert graph["balls"] == 3 and len(graph["nodes"]) == 84

@@ -111,6 +111,8 @@ class LiveView:
         self.target_visits = 0
         self._last_state: str | None = None
         self._resume_pattern: str | None = None
+        self._transition_path: list[str] = []
+        self._path_goal: set[str] = set()
         self.transition_latencies: list[float] = []
         self.message = ""
         self.error: str | None = None
@@ -182,8 +184,9 @@ class LiveView:
         scene = self.server.scene
         scene.set_up_direction("+z")
         # The arms stand at x = 0, y = +-0.25 and juggle in front of them (+x), up to ~4.5 m for a 9.
-        self.server.initial_camera.position = (3.6, -3.0, 2.2)
-        self.server.initial_camera.look_at = (0.5, 0.0, 1.5)
+        # Looking past the robot's right side keeps it clear of the control panel (right of the view).
+        self.server.initial_camera.position = (3.2, -1.6, 2.0)
+        self.server.initial_camera.look_at = (1.0, 0.5, 1.5)
         scene.add_light_directional("/sun", intensity=2.0, wxyz=(0.88, 0.28, 0.36, 0.1), position=(2, -2, 4))
         self.robot = ModelScene.build(scene, self.model, self.data, skip_body_prefixes=("ball",))
         self.ball_bodies = [
@@ -410,11 +413,12 @@ class LiveView:
         self._resume_pattern = None
         if self.juggler is not None:
             try:
-                self.juggler.request_pattern(pattern)
+                throws = self.juggler.request_pattern(pattern)
             except (SiteswapError, ValueError) as exc:
                 self._show_error(str(exc))
                 return
             self._pending_transition = {"asked": asked}
+            self._set_path(throws, set(analyze(pattern).states(MAX_HEIGHT)))
         self.pattern = pattern
         self.message = f"juggling {pattern}"
         self.gui_message.content = f"**Juggling {pattern}** (after the shortest transition)"
@@ -423,10 +427,11 @@ class LiveView:
         if self.juggler is None:
             return
         try:
-            self.juggler.request_state(state)
+            throws = self.juggler.request_state(f"[{state}]")
         except (SiteswapError, ValueError) as exc:
             self._show_error(str(exc))
             return
+        self._set_path(throws, {state})
         self.target_state = state
         self.target_visits = 0
         self._pending_transition = {"asked": asked}
@@ -456,7 +461,10 @@ class LiveView:
                 self.juggler.start(ground)
                 self._resume_pattern = self.pattern
         self.target_state = None
+        self._transition_path, self._path_goal = [], set()
         self._last_drop_wall = None
+        self.message = f"restarted: juggling {self.pattern}"
+        self.gui_message.content = f"**Restarted**: juggling {self.pattern}"
 
     # ----- the loop ---------------------------------------------------------------------------
 
@@ -529,6 +537,8 @@ class LiveView:
             self._last_state = state
             if state is not None and state == self.target_state:
                 self.target_visits += 1
+            if state in self._path_goal:  # arrived: the path is flown
+                self._transition_path, self._path_goal = [], set()
 
     def _watch_events(self, events: list[Any], now: float) -> None:
         """Note each side's cycle start (for the timeline cursor) and the first throw after a request."""
@@ -576,7 +586,7 @@ class LiveView:
     def _make_status(self) -> dict[str, Any]:
         catches, drops = self._counts()
         upcoming = getattr(self.juggler, "upcoming_throws", None) if self.juggler is not None else None
-        path = self._path(upcoming) if upcoming else None
+        path = self._transition_path
         return {
             "pattern": self.pattern,
             "balls": self._balls_in_play(),
@@ -601,24 +611,22 @@ class LiveView:
             "simulating": self.juggler is not None,
         }
 
-    def _path(self, upcoming: list[tuple[int, str, int]]) -> list[str]:
-        """States from now along the committed throws until the pattern's loop is reached."""
+    def _set_path(self, throws: list[int], goal: set[str]) -> None:
+        """The states the juggler will pass through: from now along the committed throws, then the
+        transition's throws, until the goal (the pattern's loop or the clicked state)."""
         state = self._current_state()
+        self._transition_path, self._path_goal = [], goal
         if not state:
-            return []
-        loop = set(analyze(self.pattern).states(MAX_HEIGHT))
-        if self.target_state:
-            loop = {self.target_state}
-        path = [state]
-        mask = str_to_state(state)
-        for _beat, _hand, throw in upcoming:
-            if path[-1] in loop:
+            return
+        path, mask = [state], str_to_state(state)
+        for throw in [a for _b, _h, a in self.juggler.upcoming_throws] + list(throws):
+            if path[-1] in goal:
                 break
             mask = throw_from(mask, throw)
             if mask is None or mask >> MAX_HEIGHT:
                 break
             path.append(state_to_str(mask, MAX_HEIGHT))
-        return path if len(path) > 1 else []
+        self._transition_path = path if len(path) > 1 else []
 
     def snapshot(self) -> dict[str, Any]:
         with self._lock:
