@@ -23,6 +23,12 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("--no-live", action="store_true", help="REST API only: no live view or simulation thread")
     p.set_defaults(func=_serve)
 
+    b = bench.add_parser("studio", help="view rate with 5 balls, typed-siteswap latency, runs across a restart")
+    b.add_argument("part", nargs="?", choices=("all", "live", "runs"), default="all")
+    b.add_argument("--seconds", type=float, default=10.0, help="how long to sample the view rate")
+    b.add_argument("--runs", type=int, default=10, help="runs queued before the restart")
+    b.set_defaults(func=_bench)
+
 
 def _serve(args: argparse.Namespace) -> int:
     from server.cli import UsageError
@@ -68,4 +74,14 @@ def _serve(args: argparse.Namespace) -> int:
     server = uvicorn.Server(uvicorn.Config(app, log_level="warning", ws_max_size=64 * 1024 * 1024))
     server.run(sockets=[sock])
     print("Juggling Studio stopped", file=sys.stderr)
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from server.api.bench import bench_live, bench_runs_restart
+
+    if args.part in ("all", "live"):
+        bench_live(args.seconds)
+    if args.part in ("all", "runs"):
+        bench_runs_restart(args.runs)
     return 0

@@ -417,7 +417,7 @@ class LiveView:
             except (SiteswapError, ValueError) as exc:
                 self._show_error(str(exc))
                 return
-            self._pending_transition = {"asked": asked}
+            self._pending_transition = {"asked": asked, "beat": self._first_new_beat()}
             self._set_path(throws, set(analyze(pattern).states(MAX_HEIGHT)))
         self.pattern = pattern
         self.message = f"juggling {pattern}"
@@ -434,7 +434,7 @@ class LiveView:
         self._set_path(throws, {state})
         self.target_state = state
         self.target_visits = 0
-        self._pending_transition = {"asked": asked}
+        self._pending_transition = {"asked": asked, "beat": self._first_new_beat()}
         self.gui_message.content = f"**Flying to [{state}]**, then a loop through it"
 
     def _apply_preset(self, preset: str) -> None:
@@ -462,6 +462,7 @@ class LiveView:
                 self._resume_pattern = self.pattern
         self.target_state = None
         self._transition_path, self._path_goal = [], set()
+        self._pending_transition = None
         self._last_drop_wall = None
         self.message = f"restarted: juggling {self.pattern}"
         self.gui_message.content = f"**Restarted**: juggling {self.pattern}"
@@ -546,9 +547,9 @@ class LiveView:
             if event.kind != "throw":
                 continue
             self._cycle_start[event.hand] = event.time
-            if self._pending_transition is not None:
-                # The wall time from the request until the juggler's first throw after it: that throw
-                # is the first one planned with the new target, i.e. the transition has started.
+            if self._pending_transition is not None and event.beat >= self._pending_transition["beat"]:
+                # The wall time from the request to the first throw that the request decided: the
+                # transition (or, for loops that share a state, the new pattern) has started.
                 self.transition_latencies.append(now - self._pending_transition["asked"])
                 self._pending_transition = None
 
@@ -610,6 +611,12 @@ class LiveView:
             "clients": len(self.server.get_clients()) if self.server else 0,
             "simulating": self.juggler is not None,
         }
+
+    def _first_new_beat(self) -> int:
+        """The first beat whose throw the request decides: the ones already committed (the juggler
+        plans two beats ahead) are made as planned; a fresh start begins at beat 0."""
+        upcoming = self.juggler.upcoming_throws
+        return max(b for b, _h, _a in upcoming) + 1 if upcoming and self.juggler.beat > 0 else 0
 
     def _set_path(self, throws: list[int], goal: set[str]) -> None:
         """The states the juggler will pass through: from now along the committed throws, then the
