@@ -4,6 +4,7 @@ trajectory at the knots, each constraint's window and margins, and the solve sta
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -52,9 +53,19 @@ class Plan:
     xd: np.ndarray
     xdd: np.ndarray
     e_h: np.ndarray        # (25, 3) funnel axis
-    constraints: list[ConstraintRecord] = field(default_factory=list)
-    warm_start: str = ""   # "library", "previous" or "lq"
+    warm_start: str = ""   # "library", "neighbour" or "lq"
     attempts: int = 1
+    solve_cpu_ms: float = 0.0   # CPU time of the solver calls (wall time above includes waiting for a core)
+    records_fn: Callable[[], list[ConstraintRecord]] | None = field(default=None, repr=False)
+    _records: list[ConstraintRecord] | None = field(default=None, repr=False)
+
+    @property
+    def constraints(self) -> list[ConstraintRecord]:
+        """Every applicable constraint's timeline (computed on first access: the 1 kHz loop never
+        needs them, the browser does)."""
+        if self._records is None:
+            self._records = self.records_fn() if self.records_fn else []
+        return self._records
 
     @property
     def duration(self) -> float:

@@ -163,14 +163,17 @@ class Planner:
         enforced = constraint_names(req.preset, req.disabled)
         lbg, ubg, lbx, ubx = self.problem.bounds(ctx, enforced)
         key = (req.prev_throw, inc or 0, req.next_throw, req.preset, tuple(sorted(req.disabled)))
-        total_ms, attempts = 0.0, 0
+        total_ms, cpu_ms, attempts = 0.0, 0.0, 0
         start = self.library.get(key) if warm != "lq" else None
         if start is None and warm != "lq":   # the same triple under another preset: closer than LQ
             start = next((s for k, s in self.library.items() if k[:3] == key[:3]), None)
-        tries = ([("library", start)] if start is not None else []) + [("lq", None)]
-        tries += [("neighbour", sol) for sol in self._neighbours(key, start)]
+        tries = ([("library", start)] if start is not None else []) + [("lq", None)] + [("neighbour", None)]
         for how, sol in tries:
+            if how == "neighbour":   # homotopy seeds, only when everything else failed
+                tries += [("neighbour*", s) for s in self._neighbours(key, start)]
+                continue
             attempts += 1
+            how = how.rstrip("*")
             if sol is None:
                 args = dict(x0=self._lq.guess(self.hand, p, ctx))
                 solver = self._cold
@@ -180,21 +183,24 @@ class Planner:
                 w0 = sol.w + self._lq.shift(p[:NZ] - sol.z0)
                 args = dict(x0=w0, lam_g0=sol.lam_g, lam_x0=sol.lam_x)
                 solver = self._warm
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             out = solver(p=p, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx, **args)
-            ms = (time.perf_counter() - t0) * 1e3
-            total_ms += ms
+            total_ms += (time.perf_counter() - t0) * 1e3
+            cpu_ms += (time.process_time() - c0) * 1e3
             stats = solver.stats()
             w = np.asarray(out["x"]).ravel()
-            viol = self._violation(w, p, lbg, ubg, lbx, ubx)
+            evaluated = [np.asarray(v) for v in self.problem.evaluate(w, p)]
+            viol = self._violation(w, evaluated[0].ravel(), lbg, ubg, lbx, ubx)
             ok = stats["return_status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level") and viol <= TOL
             if ok:
                 break
-        if ok and key not in self.library:
+        if ok:   # the newest solution of a triple is the best warm start for its next occurrence
             with self._lock:
                 self.library[key] = _Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel(),
                                               p[:NZ].copy())
-        return self._make_plan(req, ctx, inc, enforced, p, w, stats, total_ms, viol, ok, how, attempts)
+        plan = self._make_plan(req, ctx, inc, enforced, p, w, evaluated, stats, total_ms, viol, ok, how, attempts)
+        plan.solve_cpu_ms = cpu_ms
+        return plan
 
     def _neighbours(self, key: tuple, skip, n: int = 3) -> list[_Solution]:
         """Library solutions of the nearest other triples of the same preset (a homotopy seed when
@@ -204,24 +210,24 @@ class Planner:
                        and (k[1] == 0) == (key[1] == 0)), key=lambda t: t[0])
         return [self.library[k] for _, k in near[:n] if self.library[k] is not skip]
 
-    def _violation(self, w, p, lbg, ubg, lbx, ubx) -> float:
-        g = np.asarray(self.problem.evaluate(w, p)[0]).ravel()
+    @staticmethod
+    def _violation(w, g, lbg, ubg, lbx, ubx) -> float:
         v = max(np.max(np.maximum(lbg - g, 0.0)), np.max(np.maximum(g - ubg, 0.0)),
                 np.max(np.maximum(lbx - w, 0.0)), np.max(np.maximum(w - ubx, 0.0)))
         return float(v)
 
-    def _make_plan(self, req, ctx, inc, enforced, p, w, stats, ms, viol, ok, how, attempts) -> Plan:
-        g, x, xd, xdd, e, cost = (np.asarray(v) for v in self.problem.evaluate(w, p))
+    def _make_plan(self, req, ctx, inc, enforced, p, w, evaluated, stats, ms, viol, ok, how, attempts) -> Plan:
+        g, x, xd, xdd, e, cost = evaluated
         g = g.ravel()
         zs = np.vstack([p[:NZ], w.reshape(N_STEPS, NZ)])
         q, qd, qdd = zs[:, BLOCKS["q"]], zs[:, BLOCKS["qd"]], zs[:, BLOCKS["qdd"]]
-        records = self._records(ctx, enforced, g, w)
         return Plan(
             side=self.side, prev_throw=req.prev_throw, incoming_throw=inc, next_throw=req.next_throw,
             preset=req.preset, success=bool(ok), status=str(stats["return_status"]),
             iterations=int(stats.get("iter_count", -1)), solve_ms=ms, cost=float(cost.ravel()[0]), max_violation=viol,
             t=KNOT_TIMES.copy(), q=q, qd=qd, qdd=qdd, jerk=np.diff(qdd, axis=0) / H,
-            x=x, xd=xd, xdd=xdd, e_h=e, constraints=records, warm_start=how, attempts=attempts,
+            x=x, xd=xd, xdd=xdd, e_h=e, warm_start=how, attempts=attempts,
+            records_fn=lambda: self._records(ctx, enforced, g, w),
         )
 
     def _records(self, ctx: CycleContext, enforced: frozenset[str], g: np.ndarray, w: np.ndarray):
