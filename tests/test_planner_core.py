@@ -112,22 +112,18 @@ def test_empty_hand_and_two_throw_cycles_solve(planner, hands, triple) -> None:
         assert "post-takeoff" not in names
 
 
-def test_rollout_switch_changes_the_plan(planner, hands) -> None:
-    """After a 2, a 9 needs a deep countermovement: without (12) the ball would roll out."""
-    full = solve(planner, hands, 2, 2, 9)
-    base = solve(planner, hands, 2, 2, 9, preset="baseline")
-    assert min(full.record("roll-out").margins) >= -1e-6
-    rec = base.record("roll-out")
-    assert not rec.enforced and min(rec.margins) < -0.5
-
-
-def test_premature_contact_switch_changes_the_plan(planner, hands) -> None:
-    """A 9 released while a 3 comes in: without (9)-(11) the hand comes closer to the ball than d(t)."""
-    full = solve(planner, hands, 9, 3, 9)
-    off = solve(planner, hands, 9, 3, 9, preset="no-premature-contact")
-    assert min(full.record("premature-contact").margins) >= -1e-6
-    rec = off.record("premature-contact")
-    assert not rec.enforced and min(rec.margins) < -0.01
+@pytest.mark.parametrize("triple, preset, name, below", [
+    # after a 2, a 9 needs a deep countermovement: without (12) the ball would roll out
+    ((2, 2, 9), "baseline", "roll-out", -0.5),
+    # a 9 released while a 3 comes in: without (9)-(11) the hand comes closer to the ball than d(t)
+    ((9, 3, 9), "no-premature-contact", "premature-contact", -0.01),
+])
+def test_ablation_gives_up_what_the_full_plan_holds(planner, hands, triple, preset, name, below) -> None:
+    full = solve(planner, hands, *triple)
+    off = solve(planner, hands, *triple, preset=preset)
+    assert min(full.record(name).margins) >= -1e-6
+    rec = off.record(name)
+    assert not rec.enforced and min(rec.margins) < below
 
 
 @pytest.mark.parametrize("name", ["post-takeoff", "pre-touchdown", "takeoff-axis", "throw-acceleration"])

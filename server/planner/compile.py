@@ -30,6 +30,13 @@ def _build(c_file: Path, so_file: Path) -> None:
     os.replace(tmp, so_file)
 
 
+def _prune(folder: Path, name: str, keep: int = 3) -> None:
+    """Keep the newest `keep` libraries of this name (each is ~2 MB; a loaded one may be unlinked)."""
+    files = sorted(folder.glob(f"{name}_*.so"), key=lambda f: f.stat().st_mtime, reverse=True)
+    for f in files[keep:] + list(folder.glob(f"{name}_*.c")):
+        f.unlink(missing_ok=True)
+
+
 def compiled_library(name: str, plugin: str, nlp: dict, opts: dict, verbose: bool = False) -> Path:
     """Path of the shared library of the nlpsol's derivative functions (compiled on first use).
 
@@ -51,6 +58,7 @@ def compiled_library(name: str, plugin: str, nlp: dict, opts: dict, verbose: boo
         finally:
             os.chdir(cwd)
         _build(Path(tmp, f"{name}.c"), so_file)
+    _prune(folder, name)
     if verbose:
         print(f"compiled {so_file.name} in {time.perf_counter() - t0:.1f} s")
     return so_file
