@@ -3,6 +3,7 @@ reason, runs reproducible from their configuration and seed."""
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -109,3 +110,21 @@ def test_request_state_flies_there_and_loops_through_it() -> None:
         if j.drops:
             break
     assert "[110100000]" in seen  # the state of the graph was really juggled through
+
+
+def test_a_ball_touched_by_an_arm_in_mid_flight_is_remembered() -> None:
+    """The detector behind 'hit by the ... arm in flight' (a test may move a ball; a run never does)."""
+    j = Juggler(planner_factory=GlidePlanner)
+    j.start("3")
+    j.advance(0.04)
+    assert all(fl.hit is None for fl in j.flights.values())
+    ball = 2  # in the air until its touchdown at t = 0.24 s
+    a, dof = j.scene.ball_qpos[ball], j.scene.ball_dof[ball]
+    vel = np.zeros(6)
+    mujoco.mj_objectVelocity(j.model, j.data, mujoco.mjtObj.mjOBJ_SITE, j.scene.hand_site["left"], vel, 0)
+    j.data.qpos[a:a + 3] = j._site("left")  # into the left funnel mid-flight, moving with it
+    j.data.qvel[dof:dof + 3] = vel[3:]
+    j.data.qvel[dof + 3:dof + 6] = 0.0
+    j.advance(0.06)
+    hit = j.flights[ball].hit
+    assert hit is not None and hit[1] == "left" and 0.04 < hit[0] <= 0.1

@@ -37,6 +37,8 @@ FLOOR_Z = BALL_RADIUS + 0.01
 # A ball whose centre came this close to the site touched the funnel (rim edge ~56 mm from the
 # site: 50 mm radius, ~25 mm above a resting ball's centre; plus the ball radius).
 RIM_REACH = 0.056 + BALL_RADIUS
+FLIGHT_GUARD = 0.04  # s after takeoff before a contact counts as mid-flight (the ball is leaving)
+APPROACH_GUARD = 0.06  # s before touchdown from which a contact is the catch's (rim) business
 CHECK_EVERY = 20  # steps between floor / in-hand checks (cheap: vectorized over the balls)
 TIMING = Timing()
 T_TD = TIMING.t_cycle - TIMING.dwell  # nominal touchdown, in cycle time (0.24 s)
@@ -83,6 +85,7 @@ class Flight:
     seen_in_hand: bool = False
     closest: float = float("inf")
     last_rel: np.ndarray | None = None  # ball minus catching-hand position at the previous check
+    hit: tuple[float, str] | None = None  # first arm/funnel contact in mid-flight: (time, side)
 
 
 def switch_points(side: str) -> tuple[np.ndarray, np.ndarray]:
@@ -438,6 +441,8 @@ class Juggler:
                     reason = "hit the floor"
                 elif np.linalg.norm(p - self._site(other)) < WRONG_HAND:
                     reason = f"landed in the wrong hand ({other})"
+                elif fl.hit is not None:
+                    reason = f"hit by the {fl.hit[1]} arm in flight at t = {fl.hit[0]:.2f} s"
                 elif fl.seen_in_hand:
                     reason = "bounced out of the funnel"
                 elif fl.closest < RIM_REACH:
@@ -516,14 +521,45 @@ class Juggler:
                 err = max(err, float(np.max(np.abs(self.data.qpos[self.scene.arm_qpos[sl]] - rq[i]))))
         self.controller.max_error = max(self.controller.max_error, err)
 
+    def _contact_maps(self) -> tuple[np.ndarray, np.ndarray]:
+        """geom id -> ball index / arm side index (-1 elsewhere), for vectorized contact scans."""
+        if not hasattr(self, "_geom_ball"):
+            ball = np.full(self.model.ngeom, -1)
+            ball[self.scene.ball_geom] = np.arange(self.scene.n_balls)
+            side = np.full(self.model.ngeom, -1)
+            for k, s in enumerate(SIDES):
+                side[list(self.scene.hand_geoms[s])] = k
+            self._geom_ball, self._geom_side = ball, side
+        return self._geom_ball, self._geom_side
+
+    def _scan_flight_contacts(self, now: float) -> None:
+        """Remember a ball touched by an arm or funnel in mid-flight (what constraints (9)-(11) are
+        for). Contacts last several milliseconds, so a scan every CHECK_EVERY steps sees most."""
+        d = self.data
+        if not d.ncon:
+            return
+        gb, gs = self._contact_maps()
+        pairs = d.contact.geom[: d.ncon]
+        for a, b in ((0, 1), (1, 0)):
+            for ball, side in zip(gb[pairs[:, a]], gs[pairs[:, b]]):
+                if ball < 0 or side < 0 or ball not in self.flights:
+                    continue
+                fl = self.flights[int(ball)]
+                t_off = TIMING.time_of_beat(fl.thrown)
+                if fl.hit is None and t_off + FLIGHT_GUARD < now < self._touchdown_time(fl) - APPROACH_GUARD:
+                    fl.hit = (now, SIDES[int(side)])
+
     def _check_balls_now(self) -> None:
         d, sc = self.data, self.scene
         now = self.time
+        self._scan_flight_contacts(now)
         for b in self.active:
             z = d.qpos[sc.ball_qpos[b] + 2]
             fl = self.flights[b]
             if z < FLOOR_Z:
-                how = ("hit the floor after bouncing out of the funnel" if fl.seen_in_hand else
+                how = (f"hit the floor after being hit by the {fl.hit[1]} arm in flight at t = {fl.hit[0]:.2f} s"
+                       if fl.hit is not None else
+                       "hit the floor after bouncing out of the funnel" if fl.seen_in_hand else
                        f"hit the floor after bouncing off the funnel rim (closest {1000 * fl.closest:.0f} mm)"
                        if fl.closest < RIM_REACH else "hit the floor")
                 self._drop(b, hand_of_beat(fl.due), how)
