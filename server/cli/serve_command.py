@@ -37,8 +37,8 @@ def _serve(args: argparse.Namespace) -> int:
         raise UsageError(f"--port {args.port} is not a port number; use 1-65535 (or 0 for any free port)")
     if not 1 <= args.workers <= 16:
         raise UsageError(f"--workers {args.workers}: use 1 to 16 worker processes")
-    if not 0.01 <= args.speed <= 2.0:
-        raise UsageError(f"--speed {args.speed}: use 0.01 (slow motion) to 2 (twice real time)")
+    if not 0.05 <= args.speed <= 2.0:
+        raise UsageError(f"--speed {args.speed}: use 0.05 (slow motion) to 2 (twice real time)")
     if not args.no_live:
         from server.siteswap.errors import SiteswapError
         from server.viewer.patterns import validate_pattern

@@ -289,7 +289,7 @@ class LiveView:
         )
         with gui.add_folder("Simulation"):
             self.gui_play = gui.add_button("Pause", hint="pause or resume the simulation")
-            self.gui_speed = gui.add_slider("Speed", min=0.05, max=1.0, step=0.05, initial_value=self.speed)
+            self.gui_speed = gui.add_slider("Speed", min=0.05, max=2.0, step=0.05, initial_value=self.speed)
             presets = self._presets()
             self.gui_preset = gui.add_dropdown(
                 "Constraint preset", options=presets, initial_value=self.preset if self.preset in presets else presets[0]
@@ -370,8 +370,8 @@ class LiveView:
             pattern = validate_pattern(pattern)
         if state is not None:
             state = self._validate_state(state)
-        if speed is not None and not 0.01 <= float(speed) <= 2.0:
-            raise ValueError(f"speed {speed} is out of range: use 0.01 (slow motion) to 2 (twice real time)")
+        if speed is not None and not 0.05 <= float(speed) <= 2.0:
+            raise ValueError(f"speed {speed} is out of range: use 0.05 (slow motion) to 2 (twice real time)")
         if preset is not None and preset not in self._presets():
             raise ValueError(f"unknown preset {preset!r}: use one of {', '.join(self._presets())}")
         asked = time.monotonic()
@@ -420,6 +420,7 @@ class LiveView:
             self._pending_transition = {"asked": asked, "beat": self._first_new_beat()}
             self._set_path(throws, set(analyze(pattern).states(MAX_HEIGHT)))
         self.pattern = pattern
+        self.gui_text.value = pattern  # a pattern set over REST shows in the box too
         self.message = f"juggling {pattern}"
         self.gui_message.content = f"**Juggling {pattern}** (after the shortest transition)"
 
@@ -438,15 +439,14 @@ class LiveView:
         self.gui_message.content = f"**Flying to [{state}]**, then a loop through it"
 
     def _apply_preset(self, preset: str) -> None:
+        """The preset goes with every cycle request, so the same juggler restarts under the new one."""
         self.preset = preset
         if self.juggler is not None:
             self._catches_total += self._counts()[0]
             self._drops_total += self._counts()[1]
-            self._rebuild_juggler()
-
-    def _rebuild_juggler(self) -> None:
-        self.target_state = None
-        self._build_engine()
+            self.juggler.preset = preset
+            self._restart()
+            self.message = f"preset {preset}: juggling {self.pattern}"
 
     def _restart(self) -> None:
         """Start over from the ground state with the current pattern (a clicked target is forgotten:
@@ -560,6 +560,8 @@ class LiveView:
             f" &nbsp; view {self._rate.rate():.0f} Hz, {self.real_time_factor():.2f}x real time"
         )
         self.gui_play.label = "Pause" if self.playing else "Play"
+        if abs(self.gui_speed.value - self.speed) > 1e-9:  # set over REST: show it on the slider
+            self.gui_speed.value = min(max(self.speed, self.gui_speed.min), self.gui_speed.max)
         plans = getattr(self.juggler, "current_plans", None) or {}
         for side, handle in self.gui_timelines.items():
             plan = plans.get(side)

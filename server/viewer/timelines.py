@@ -61,10 +61,10 @@ def _margin_colour(margin: float, scale: float, enforced: bool = True) -> str:
     return f"rgb({int(200 - 160 * x)},{int(230 - 70 * x)},{int(170 - 110 * x)})"
 
 
-def timeline_svg(title: str, rows: Iterable[dict[str, Any]], cursor: float | None = None, width: int = 300) -> str:
+def timeline_svg(title: str, rows: Iterable[dict[str, Any]], cursor: float | None = None, width: int = 340) -> str:
     """One hand's timeline; `cursor` (0..24) marks where the hand is in its cycle now."""
     rows = list(rows)
-    label_w, cell_h, top = 96, 13, 16
+    label_w, cell_h, top = 128, 13, 16
     cell_w = (width - label_w - 4) / STEPS
     height = top + cell_h * max(1, len(rows)) + 28
     margins = [m for r in rows for m in r["margins"] if math.isfinite(m) and m > EQ_TOL]
@@ -86,7 +86,7 @@ def timeline_svg(title: str, rows: Iterable[dict[str, Any]], cursor: float | Non
         y = top + i * cell_h
         label = row["label"]
         name = row["name"] + (f" {label}" if label.startswith("(") else f" ({label})" if label else "")
-        out.append(f'<text x="0" y="{y + 10}"><title>{html.escape(name)}</title>{html.escape(name[:20])}</text>')
+        out.append(f'<text x="0" y="{y + 10}"><title>{html.escape(name)}</title>{html.escape(name[:27])}</text>')
         for step, margin in zip(row["steps"], row["margins"]):
             if not 0 <= step < STEPS:
                 continue
