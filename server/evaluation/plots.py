@@ -38,27 +38,36 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def plot_touchdown_error(results: list[dict], path: Path) -> Path:
-    """Fig. 7: mean and max touchdown prediction error per throw height, over all runs."""
+def _pooled(results: list[dict], key: str) -> tuple[list[int], list[float], list[float]]:
     sums: Counter = Counter()
     counts: Counter = Counter()
     maxima: dict[int, float] = {}
     for r in results:
-        for a, s in r.get("touchdown_error_mm", {}).items():
+        for a, s in r.get(key, {}).items():
             a = int(a)
             sums[a] += s["mean"] * s["count"]
             counts[a] += s["count"]
             maxima[a] = max(maxima.get(a, 0.0), s["max"])
     heights = sorted(counts)
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    if heights:
-        ax.bar(heights, [sums[a] / counts[a] for a in heights], color="tab:blue", label="mean")
-        ax.plot(heights, [maxima[a] for a in heights], "k_", markersize=18, label="max")
+    return heights, [sums[a] / counts[a] for a in heights], [maxima[a] for a in heights]
+
+
+def plot_touchdown_error(results: list[dict], path: Path) -> Path:
+    """Fig. 7: per throw height, the touchdown predicted from the simulated ball vs the nominal point,
+    and the ball-to-hand offset at the nominal touchdown time (mean bars, max ticks), over all runs."""
+    fig, ax = plt.subplots(figsize=(6.5, 3.5))
+    for key, dx, colour, label in (("touchdown_error_mm", -0.2, "tab:blue", "predicted vs nominal"),
+                                   ("catch_offset_mm", 0.2, "tab:orange", "ball vs hand at touchdown")):
+        heights, means, maxima = _pooled(results, key)
+        if heights:
+            xs = [h + dx for h in heights]
+            ax.bar(xs, means, width=0.38, color=colour, label=f"{label} (mean)")
+            ax.plot(xs, maxima, "k_", markersize=10)
     ax.set_xlabel("throw height")
-    ax.set_ylabel("touchdown error (mm)")
+    ax.set_ylabel("mm (ticks: max)")
     ax.set_xticks(list(range(2, 10)))
-    ax.set_title("Predicted vs nominal touchdown (Fig. 7)")
-    ax.legend()
+    ax.set_title("Touchdown error per throw height (Fig. 7)")
+    ax.legend(fontsize=8)
     return _save(fig, path)
 
 

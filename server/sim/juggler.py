@@ -573,6 +573,8 @@ class Juggler:
                     fl.closest = min(fl.closest, float(np.linalg.norm(fl.last_rel + u * seg)))
                 fl.last_rel = rel.copy()
                 fl.closest = min(fl.closest, dist)
+                if abs(now - self._touchdown_time(fl)) < 0.5 * self.h:  # checks fall on touchdowns
+                    self.stats.catch_offset(fl.throw, dist)
                 fl.seen_in_hand |= dist < IN_HAND
 
 
@@ -585,6 +587,7 @@ class RunStats:
     combos: Counter = field(default_factory=Counter)
     touchdown_mm: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
     catches_by_throw: Counter = field(default_factory=Counter)
+    catch_mm: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
 
     def plan(self, plan: PlanLike) -> None:
         self.plan_ms.append(float(plan.solve_ms))
@@ -599,6 +602,9 @@ class RunStats:
     def catch(self, throw: int) -> None:
         self.catches_by_throw[throw] += 1
 
+    def catch_offset(self, throw: int, dist_m: float) -> None:
+        self.catch_mm[throw].append(1000.0 * dist_m)
+
     def summary(self) -> dict:
         ms = np.asarray(self.plan_ms) if self.plan_ms else np.zeros(1)
         return {
@@ -610,6 +616,8 @@ class RunStats:
             "touchdown_error_mm": {str(a): {"count": len(v), "mean": float(np.mean(v)), "max": float(np.max(v))}
                                    for a, v in sorted(self.touchdown_mm.items())},
             "catches_by_throw": {str(a): c for a, c in sorted(self.catches_by_throw.items())},
+            "catch_offset_mm": {str(a): {"count": len(v), "mean": float(np.mean(v)), "max": float(np.max(v))}
+                                for a, v in sorted(self.catch_mm.items())},
         }
 
 

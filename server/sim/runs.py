@@ -85,7 +85,8 @@ class RunResult:
     preset: str
     throws_made: int
     planning_ms: dict[str, float]
-    touchdown_error_mm: dict[str, dict[str, float]]
+    touchdown_error_mm: dict[str, dict[str, float]]  # predicted (from the sim) vs nominal touchdown point
+    catch_offset_mm: dict[str, dict[str, float]]  # ball centre to hand site at the nominal touchdown time
     combos: list[dict[str, int]]
     catches_by_throw: dict[str, int]
     max_tracking_error_rad: float
@@ -243,7 +244,8 @@ def execute_run(config: RunConfig, progress: Callable[[int, int], None] | None =
         sim_seconds=round(juggler.time, 6), wall_seconds=wall, plan_seconds=juggler.plan_wall,
         realtime_factor=juggler.time / wall if wall > 0 else 0.0, preset=config.preset,
         throws_made=juggler.beat, planning_ms=summary["planning_ms"],
-        touchdown_error_mm=summary["touchdown_error_mm"], combos=summary["combos"],
+        touchdown_error_mm=summary["touchdown_error_mm"], catch_offset_mm=summary["catch_offset_mm"],
+        combos=summary["combos"],
         catches_by_throw=summary["catches_by_throw"], max_tracking_error_rad=juggler.controller.max_error,
     )
     if write:
