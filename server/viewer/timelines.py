@@ -37,6 +37,7 @@ def constraint_rows(plan: Any) -> list[dict[str, Any]]:
                 "steps": [int(s) for s in steps],
                 "margins": [float(m) for m in margins] + [math.nan] * (len(steps) - len(margins)),
                 "enforced": bool(get("enforced", True)),
+                "units": str(get("units", "") or ""),
             }
         )
     return rows
@@ -61,11 +62,12 @@ def _margin_colour(margin: float, scale: float, enforced: bool = True) -> str:
     return f"rgb({int(200 - 160 * x)},{int(230 - 70 * x)},{int(170 - 110 * x)})"
 
 
-def timeline_svg(title: str, rows: Iterable[dict[str, Any]], cursor: float | None = None, width: int = 340) -> str:
-    """One hand's timeline; `cursor` (0..24) marks where the hand is in its cycle now."""
+def timeline_svg(title: str, rows: Iterable[dict[str, Any]], cursor: float | None = None, width: int = 360) -> str:
+    """One hand's timeline; `cursor` (0..24) marks where the hand is in its cycle now; the column on
+    the right is each constraint's smallest margin in the cycle."""
     rows = list(rows)
-    label_w, cell_h, top = 128, 13, 16
-    cell_w = (width - label_w - 4) / STEPS
+    label_w, cell_h, top, value_w = 118, 13, 16, 40
+    cell_w = (width - label_w - value_w - 4) / STEPS
     height = top + cell_h * max(1, len(rows)) + 28
     margins = [m for r in rows for m in r["margins"] if math.isfinite(m) and m > EQ_TOL]
     scale = sorted(margins)[len(margins) // 2] * 2 if margins else 1.0
@@ -87,6 +89,14 @@ def timeline_svg(title: str, rows: Iterable[dict[str, Any]], cursor: float | Non
         label = row["label"]
         name = row["name"] + (f" {label}" if label.startswith("(") else f" ({label})" if label else "")
         out.append(f'<text x="0" y="{y + 10}"><title>{html.escape(name)}</title>{html.escape(name[:27])}</text>')
+        finite = [m for m in row["margins"] if math.isfinite(m)]
+        if finite:  # the smallest margin of the cycle, in the constraint's units
+            worst = min(finite)
+            text = "met" if abs(worst) <= EQ_TOL else f"{worst:.2g}"
+            out.append(
+                f'<text x="{width - value_w + 2}" y="{y + 10}" fill="{_margin_colour(worst, scale, row["enforced"])}">'
+                f'<title>smallest margin {worst:.4g} {html.escape(row.get("units", ""))}</title>{text}</text>'
+            )
         for step, margin in zip(row["steps"], row["margins"]):
             if not 0 <= step < STEPS:
                 continue
