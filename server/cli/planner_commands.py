@@ -99,7 +99,9 @@ def _bench(args: argparse.Namespace) -> int:
     print(f"median_ms      {d['median_ms']:.2f}   (IPOPT call; median {d['median_iterations']:.0f} iterations)")
     print(f"p95_ms         {d['p95_ms']:.2f}")
     print(f"max_ms         {d['max_ms']:.2f}")
-    print(f"overhead_ms    {d['median_overhead_ms']:.2f}   (median, bounds + margins in Python per plan)")
+    print(f"cpu_ms         {d['median_cpu_ms']:.2f}   (median CPU time of the IPOPT call)")
+    print(f"eval_ms        {d['median_eval_ms']:.2f}   (median, compiled derivative evaluations inside it)")
+    print(f"overhead_ms    {d['median_overhead_ms']:.2f}   (median, bounds + parameters + evaluation in Python)")
     print(f"library        built in {d['library_build_s']:.1f} s (0 when cached)")
     for f in d["failures"][:20]:
         print(f"failed {f['combo']}: {f['status']} (violation {f['violation']:.2e})")

@@ -52,6 +52,8 @@ class BenchResult:
     side: str
     median_iterations: float
     median_overhead_ms: float
+    median_cpu_ms: float
+    median_eval_ms: float
     library_build_s: float
     warm_fallbacks: int
     failures: list
@@ -91,7 +93,7 @@ def run(preset: str = "full", side: str = "right", hands: dict[str, HandModel] |
     by_next: dict[int, list] = {}
     for k in table:
         by_next.setdefault(k[2], []).append(k)
-    ms, iters, overhead, viol, failures = [], [], [], [], []
+    ms, iters, overhead, viol, failures, cpu, evals = [], [], [], [], [], [], []
     fallbacks = 0
     bar = progress_factory(len(table), "bench") if progress_factory else None
     for key, sc in table.items():
@@ -111,6 +113,8 @@ def run(preset: str = "full", side: str = "right", hands: dict[str, HandModel] |
         wall = (time.perf_counter() - t0) * 1e3
         ms.append(plan.solve_ms)
         overhead.append(wall - plan.solve_ms)
+        cpu.append(plan.solve_cpu_ms)
+        evals.append(plan.eval_ms)
         iters.append(plan.iterations)
         viol.append(plan.max_violation)
         fallbacks += plan.attempts > 1
@@ -125,6 +129,7 @@ def run(preset: str = "full", side: str = "right", hands: dict[str, HandModel] |
         combos=len(table), success_rate=1.0 - len(failures) / len(table), max_violation=float(max(viol)),
         median_ms=float(np.median(a)), p95_ms=float(np.percentile(a, 95)), max_ms=float(a.max()),
         preset=preset, side=side, median_iterations=float(np.median(iters)),
-        median_overhead_ms=float(np.median(overhead)), library_build_s=lib_s, warm_fallbacks=fallbacks,
+        median_overhead_ms=float(np.median(overhead)), median_cpu_ms=float(np.median(cpu)),
+        median_eval_ms=float(np.median(evals)), library_build_s=lib_s, warm_fallbacks=fallbacks,
         failures=failures,
     )

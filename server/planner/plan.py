@@ -56,6 +56,7 @@ class Plan:
     warm_start: str = ""   # "library", "neighbour" or "lq"
     attempts: int = 1
     solve_cpu_ms: float = 0.0   # CPU time of the solver calls (wall time above includes waiting for a core)
+    eval_ms: float = 0.0        # of solve_ms: the compiled derivative evaluations (the rest is IPOPT itself)
     records_fn: Callable[[], list[ConstraintRecord]] | None = field(default=None, repr=False)
     _records: list[ConstraintRecord] | None = field(default=None, repr=False)
 

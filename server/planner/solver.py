@@ -163,7 +163,7 @@ class Planner:
         enforced = constraint_names(req.preset, req.disabled)
         lbg, ubg, lbx, ubx = self.problem.bounds(ctx, enforced)
         key = (req.prev_throw, inc or 0, req.next_throw, req.preset, tuple(sorted(req.disabled)))
-        total_ms, cpu_ms, attempts = 0.0, 0.0, 0
+        total_ms, cpu_ms, eval_ms, attempts = 0.0, 0.0, 0.0, 0
         start = self.library.get(key) if warm != "lq" else None
         if start is None and warm != "lq":   # the same triple under another preset: closer than LQ
             start = next((s for k, s in self.library.items() if k[:3] == key[:3]), None)
@@ -188,6 +188,7 @@ class Planner:
             total_ms += (time.perf_counter() - t0) * 1e3
             cpu_ms += (time.process_time() - c0) * 1e3
             stats = solver.stats()
+            eval_ms += 1e3 * sum(v for k, v in stats.items() if k.startswith("t_wall_nlp_"))
             w = np.asarray(out["x"]).ravel()
             evaluated = [np.asarray(v) for v in self.problem.evaluate(w, p)]
             viol = self._violation(w, evaluated[0].ravel(), lbg, ubg, lbx, ubx)
@@ -199,7 +200,7 @@ class Planner:
                 self.library[key] = _Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel(),
                                               p[:NZ].copy())
         plan = self._make_plan(req, ctx, inc, enforced, p, w, evaluated, stats, total_ms, viol, ok, how, attempts)
-        plan.solve_cpu_ms = cpu_ms
+        plan.solve_cpu_ms, plan.eval_ms = cpu_ms, eval_ms
         return plan
 
     def _neighbours(self, key: tuple, skip, n: int = 3) -> list[_Solution]:
