@@ -128,3 +128,21 @@ def test_a_ball_touched_by_an_arm_in_mid_flight_is_remembered() -> None:
     j.advance(0.06)
     hit = j.flights[ball].hit
     assert hit is not None and hit[1] == "left" and 0.04 < hit[0] <= 0.1
+
+
+class _BrokenPlanner:
+    def __init__(self, side: str) -> None:
+        self.side = side
+
+    def plan(self, request):
+        if request.prev_throw and request.side == "right":
+            raise RuntimeError("no solution")
+        return GlidePlanner(self.side).plan(request)
+
+
+def test_a_planning_failure_ends_the_run_with_its_reason() -> None:
+    j = Juggler(planner_factory=_BrokenPlanner)
+    j.start("3")
+    j.advance(1.0)
+    assert len(j.drops) == 1 and "planning failed" in j.drops[0].reason and "no solution" in j.drops[0].reason
+    assert j.time == 0.0  # at the right hand's first takeoff

@@ -41,6 +41,7 @@ FLIGHT_GUARD = 0.04  # s after takeoff before a contact counts as mid-flight (th
 APPROACH_GUARD = 0.06  # s before touchdown from which a contact is the catch's (rim) business
 CHECK_EVERY = 20  # steps between floor / in-hand checks (cheap: vectorized over the balls)
 TIMING = Timing()
+_DIVERGED = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL)
 T_TD = TIMING.t_cycle - TIMING.dwell  # nominal touchdown, in cycle time (0.24 s)
 
 
@@ -398,6 +399,8 @@ class Juggler:
         # the plan holds its start before t = 0; the discrete chain needs the true past point
         q[0] = q0[0] - self.h * qd0[0] + 0.5 * self.h ** 2 * qdd0[0] - self.h ** 3 / 6 * plan.jerk[0]
         rq, rqd, rqdd = discrete_reference(q, self.h)
+        if not np.all(np.isfinite(rqdd)):
+            raise ValueError("the plan is not finite")
         self.ref[side] = (start_step, rq, rqd, rqdd)
         self.plans[side] = plan
 
@@ -478,14 +481,27 @@ class Juggler:
             # MuJoCo's qvel is the backward-difference velocity: shift it to the continuous one
             qd0 = self.data.qvel[self.scene.arm_dof[sl]].copy() + 0.5 * self.h * qdd0
         self.stats.combo(a, inc_throw or 0, nxt)
-        plan = self._plan(side, q0, qd0, qdd0, prev=a, nxt=nxt, incoming=incoming, inc_throw=inc_throw,
-                          others=others)
-        self._set_reference(side, plan, start_step=self.step, q_before=None)
+        culprit = inc_ball if inc_ball is not None else ball
+        try:
+            plan = self._plan(side, q0, qd0, qdd0, prev=a, nxt=nxt, incoming=incoming, inc_throw=inc_throw,
+                              others=others)
+            self._set_reference(side, plan, start_step=self.step, q_before=None)
+        except Exception as exc:  # noqa: BLE001 - a run ends with a result that says why, never a traceback
+            self._fail(culprit, side, f"planning failed: {type(exc).__name__}: {exc}")
+            return
         self.beat += 1
 
     @staticmethod
     def _touchdown_time(fl: Flight) -> float:
         return TIMING.time_of_beat(fl.due) - TIMING.dwell
+
+    def _fail(self, ball: int | None, side: str, reason: str) -> None:
+        """A failure that is not a ball's own (planning, physics): reported like a drop."""
+        if ball is None or ball not in self.flights:
+            self.drops.append(Drop(self.time, self.beat, -1, 0, self.beat, side, reason))
+            self._events.append(SimEvent("drop", self.time, self.beat, side, None, None, reason))
+        else:
+            self._drop(ball, side, reason)
 
     def _drop(self, ball: int, side: str, reason: str) -> None:
         fl = self.flights[ball]
@@ -552,6 +568,10 @@ class Juggler:
     def _check_balls_now(self) -> None:
         d, sc = self.data, self.scene
         now = self.time
+        # MuJoCo resets the state by itself when it diverges: that must end the run, loudly
+        if any(d.warning[w].number for w in _DIVERGED):
+            self._fail(None, "right", "the physics diverged (MuJoCo reset the state)")
+            return
         self._scan_flight_contacts(now)
         for b in self.active:
             z = d.qpos[sc.ball_qpos[b] + 2]
