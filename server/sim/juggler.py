@@ -378,10 +378,13 @@ class Juggler:
         from server.planner import BallArc, CycleRequest  # the planner package is heavy: load on use
 
         arc = BallArc(0.0, incoming[0], incoming[1]) if incoming is not None else None
+        # The schedule knows the incoming throw's height; a planner that takes it need not infer it
+        # from the fall speed (which misreads a ball slowed by a rim hit, e.g. as a 1).
+        extra = {"incoming_throw": inc_throw} if "incoming_throw" in CycleRequest.__dataclass_fields__ else {}
         req = CycleRequest(side=side, q0=np.asarray(q0, float), qd0=np.asarray(qd0, float),
                            qdd0=np.asarray(qdd0, float), prev_throw=prev, next_throw=nxt, incoming=arc,
                            others=[BallArc(0.0, p, v) for p, v in others], preset=self.preset,
-                           disabled=self.disabled)
+                           disabled=self.disabled, **extra)
         t0 = time.perf_counter()
         try:
             plan = self.planners[side].plan(req)
