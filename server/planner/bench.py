@@ -25,7 +25,9 @@ VEL_NOISE = 0.02
 
 
 def pin_one_core() -> int | None:
-    """Run on one CPU core (the paper's budget): returns the core, None where unsupported."""
+    """Run on one CPU core (the paper's budget): returns the core, None where unsupported.
+    Pinning, not OMP/OPENBLAS variables (numpy is loaded before a command runs, so they would come
+    too late); any helper threads of BLAS then share that one core."""
     try:
         core = min(os.sched_getaffinity(0))
         os.sched_setaffinity(0, {core})

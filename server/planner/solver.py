@@ -86,6 +86,8 @@ class Planner:
         self.library: dict[tuple, _Solution] = {}
         self._library_key = f"{side}_{self.hand.fingerprint()}_{_problem_hash(self.problem)}"
         self._lock = threading.Lock()
+        # build the whole library when a cycle fails with no neighbour to seed from (scene hands only)
+        self.auto_library = hand is None
         self._load_library()
 
     # ---- request -> numbers --------------------------------------------------------------
@@ -170,6 +172,10 @@ class Planner:
         tries = ([("library", start)] if start is not None else []) + [("lq", None)] + [("neighbour", None)]
         for how, sol in tries:
             if how == "neighbour":   # homotopy seeds, only when everything else failed
+                if not self._neighbours(key, start) and self.auto_library:
+                    self._build_library(req.preset)   # once: seeds for the hard triples (2-then-8)
+                own = self.library.get(key)
+                tries += [("library*", own)] if own is not None and own is not start else []
                 tries += [("neighbour*", s) for s in self._neighbours(key, start)]
                 continue
             attempts += 1
@@ -249,6 +255,14 @@ class Planner:
         return [by_name[c.name] for c in CONSTRAINTS if c.name in by_name]
 
     # ---- warm-start library ------------------------------------------------------------------
+    def _build_library(self, preset: str) -> None:
+        """Solve every throw triple of `preset` (cold, ~15 s) and save; see `bench.build_library`."""
+        from server.planner.bench import build_library
+
+        self.auto_library = False
+        hands = {s: (self.hand if s == self.side else from_robot(s)) for s in ("left", "right")}
+        build_library(self, hands, preset)
+
     def nominal_start(self, throw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The joint state at the end of an ideal throw (or at rest for a 0-throw)."""
         return self._lq.terminal(self.hand, throw)
