@@ -25,7 +25,7 @@ import numpy as np
 
 from server.planner.timing import (
     DWELL_KNOTS, GRAVITY, K_TD, K_TO, KNOT_TIMES, N_STEPS, POST_TAKEOFF_KNOTS, PRE_TOUCHDOWN_KNOTS,
-    T_TD, VACANT_KNOTS,
+    T_TD, TOUCHDOWN_AXIS_KNOTS, VACANT_KNOTS,
 )
 
 INF = np.inf
@@ -33,6 +33,12 @@ N_BALL_SLOTS = 5            # slot 0: the incoming ball; 1..4: the nearest other
 ALPHA = math.radians(20.0)  # funnel slope angle (paper III-A)
 ROLLOUT_EPS = 1e-2          # (m/s^2)^2: smoothed |g - x_dd|, defined where x_dd = g (facts.md)
 TAKEOFF_AXIS_DEG = 15.0     # funnel axis within this of the takeoff velocity
+# Approach axis (7'): the ball's velocity relative to the hand within this of -e_h before touchdown.
+# A ball that comes in within 20 deg (the wall angle) of the axis, aimed at the site, meets no wall
+# before it is seated. The sim helper's experiment used 10 deg; with 10 deg 5 of the 422 throw
+# triples failed to solve (from warm starts), with 15 deg none of them (docs/planner.md).
+TOUCHDOWN_AXIS_DEG = 15.0
+REL_SPEED_EPS = 1e-4        # (m/s)^2: smoothed |x_d - b_d| (a relative speed of ~1-5 m/s here)
 JOINT_MARGIN = 0.01         # rad kept from each joint range end (the cubic between knots may bulge)
 QD_MAX = 20.0               # rad/s, every joint (a 3-to-9 transition needs ~14 rad/s at joint 2)
 
@@ -43,7 +49,8 @@ QD_MAX = 20.0               # rad/s, every joint (a 3-to-9 transition needs ~14 
 D_CONTACT = 0.15            # m, ball centre to hand site: funnel radius 0.05 + ball radius 0.0375 + margin
 APPROACH_FRACTION = 0.5
 J_DEPART = 1000.0           # m/s^3
-D_IN_HAND = 0.06            # m: the just-released ball (a 2 hops only 7 cm) is kept clear, not far
+D_IN_HAND = 0.09            # m: the just-released ball clears the rim: funnel radius 0.05 + ball radius
+                            # 0.0375 (the sim hit a rising 2-ball at 70 mm with 0.06)
 D_NEAR = 0.10               # a ball closer than this to the hand at t = 0 is "in the hand"
 # Incoming-3 schedules (10)(11): the hand stays below the incoming 3-ball and horizontally within
 # D_HORZ_0 + S_HORZ (t_TD - t) of it, so it goes under it, never over and around.
@@ -175,6 +182,15 @@ def _pre_touchdown(s: KnotSymbols) -> ca.SX:
     return ca.vertcat(_xy_cross(s.xd, bd), ca.dot(s.xd, bd))
 
 
+def _touchdown_axis(s: KnotSymbols) -> ca.SX:
+    """e_h . r - cos(theta) |r| >= 0 with r = x_d - b_d: the one-sided, angle-bounded form of (7)
+    (the exact (x_d - b_d) x e_h = 0 is what [1] found hard to optimize; a cone of directions is also
+    what the funnel tolerates). Written without dividing by |r| and with a smoothed norm."""
+    _, bd = s.ball(0)
+    r = s.xd - bd
+    return ca.dot(s.e, r) - math.cos(math.radians(TOUCHDOWN_AXIS_DEG)) * ca.sqrt(ca.dot(r, r) + REL_SPEED_EPS)
+
+
 def _premature(s: KnotSymbols) -> ca.SX:
     rows = []
     for slot in range(N_BALL_SLOTS):
@@ -237,6 +253,12 @@ def _pre_touchdown_bounds(c: CycleContext, k: int) -> Bounds | None:
     if not c.catches:
         return None
     return np.array([0.0, 0.0, 0.0]), np.array([0.0, 0.0, INF])
+
+
+def _touchdown_axis_bounds(c: CycleContext, k: int) -> Bounds | None:
+    if not c.catches:
+        return None
+    return np.array([0.0]), np.array([INF])
 
 
 def contact_distance(c: CycleContext, slot: int, t: float) -> float:
@@ -313,6 +335,9 @@ CONSTRAINTS: tuple[Constraint, ...] = (
                units="m/s^2"),
     Constraint("pre-touchdown", "(8)", PRE_TOUCHDOWN_KNOTS, 3, _pre_touchdown_bounds, _pre_touchdown,
                window="2 steps before the touchdown (0.04 s)", units="m^2/s^2"),
+    Constraint("touchdown-axis", "(7')", TOUCHDOWN_AXIS_KNOTS, 1, _touchdown_axis_bounds, _touchdown_axis,
+               window="2 steps before the touchdown and at it (0.04 s): angle(e_h, x_d - b_d) <= 10 deg",
+               units="m/s"),
     Constraint("premature-contact", "(9)", VACANT_KNOTS, N_BALL_SLOTS, _premature_bounds, _premature,
                margin=_margin_distance, window="vacant time, every ball in flight", units="m"),
     Constraint("incoming3-vertical", "(10)", VACANT_KNOTS, 1, _vertical_bounds, _vertical,

@@ -169,8 +169,21 @@ class Planner:
         start = self.library.get(key) if warm != "lq" else None
         if start is None and warm != "lq":   # the same triple under another preset: closer than LQ
             start = next((s for k, s in self.library.items() if k[:3] == key[:3]), None)
-        tries = ([("library", start)] if start is not None else []) + [("lq", None)] + [("neighbour", None)]
+        tries = ([("library", start), ("continuation", start)] if start is not None else [])
+        tries += [("lq", None), ("neighbour", None)]
         for how, sol in tries:
+            if how == "continuation":
+                # a start state far from the stored one: first solve halfway between the two
+                # start states (from the stored solution), then from there (3 + 3 iterations)
+                p_mid = p.copy()
+                p_mid[:NZ] = 0.5 * (p[:NZ] + sol.z0)
+                attempts += 1
+                out = self._run(self._warm, p_mid, (lbg, ubg, lbx, ubx), self._warm_args(sol, p_mid))
+                total_ms, cpu_ms, eval_ms = total_ms + out[1], cpu_ms + out[2], eval_ms + out[3]
+                if self._warm.stats()["return_status"] not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+                    continue
+                sol = _Solution(np.asarray(out[0]["x"]).ravel(), np.asarray(out[0]["lam_g"]).ravel(),
+                                np.asarray(out[0]["lam_x"]).ravel(), p_mid[:NZ].copy())
             if how == "neighbour":   # homotopy seeds, only when everything else failed
                 if not self._neighbours(key, start) and self.auto_library:
                     self._build_library(req.preset)   # once: seeds for the hard triples (2-then-8)
@@ -184,17 +197,11 @@ class Planner:
                 args = dict(x0=self._lq.guess(self.hand, p, ctx))
                 solver = self._cold
             else:
-                # shift the stored solution by the LQ response to the change of start state: the
-                # dynamics rows hold again and the first steps already bend towards the new start
-                w0 = sol.w + self._lq.shift(p[:NZ] - sol.z0)
-                args = dict(x0=w0, lam_g0=sol.lam_g, lam_x0=sol.lam_x)
+                args = self._warm_args(sol, p)
                 solver = self._warm
-            t0, c0 = time.perf_counter(), time.process_time()
-            out = solver(p=p, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx, **args)
-            total_ms += (time.perf_counter() - t0) * 1e3
-            cpu_ms += (time.process_time() - c0) * 1e3
+            out, ms, cms, ems = self._run(solver, p, (lbg, ubg, lbx, ubx), args)
+            total_ms, cpu_ms, eval_ms = total_ms + ms, cpu_ms + cms, eval_ms + ems
             stats = solver.stats()
-            eval_ms += 1e3 * sum(v for k, v in stats.items() if k.startswith("t_wall_nlp_"))
             w = np.asarray(out["x"]).ravel()
             evaluated = [np.asarray(v) for v in self.problem.evaluate(w, p)]
             viol = self._violation(w, evaluated[0].ravel(), lbg, ubg, lbx, ubx)
@@ -208,6 +215,21 @@ class Planner:
         plan = self._make_plan(req, ctx, inc, enforced, p, w, evaluated, stats, total_ms, viol, ok, how, attempts)
         plan.solve_cpu_ms, plan.eval_ms = cpu_ms, eval_ms
         return plan
+
+    def _warm_args(self, sol: _Solution, p: np.ndarray) -> dict:
+        """Primal-dual warm start; the stored solution is shifted by the LQ response to the change of
+        start state (the dynamics rows hold again, the first steps already bend towards it)."""
+        return dict(x0=sol.w + self._lq.shift(p[:NZ] - sol.z0), lam_g0=sol.lam_g, lam_x0=sol.lam_x)
+
+    @staticmethod
+    def _run(solver, p, bounds, args) -> tuple[dict, float, float, float]:
+        """One IPOPT call: (output, wall ms, CPU ms, ms in the compiled derivative evaluations)."""
+        lbg, ubg, lbx, ubx = bounds
+        t0, c0 = time.perf_counter(), time.process_time()
+        out = solver(p=p, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx, **args)
+        ms, cms = (time.perf_counter() - t0) * 1e3, (time.process_time() - c0) * 1e3
+        ems = 1e3 * sum(v for k, v in solver.stats().items() if k.startswith("t_wall_nlp_"))
+        return out, ms, cms, ems
 
     def _neighbours(self, key: tuple, skip, n: int = 3) -> list[_Solution]:
         """Library solutions of the nearest other triples of the same preset (a homotopy seed when

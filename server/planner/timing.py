@@ -19,6 +19,9 @@ GRAVITY = np.array([0.0, 0.0, -9.81])
 # group's earlier cascade planner (facts.md).
 POST_TAKEOFF_KNOTS = (1, 2)                       # (t_TO, t_TO + 0.04]
 PRE_TOUCHDOWN_KNOTS = (K_TD - 2, K_TD - 1)        # [t_TD - 0.04, t_TD)
+# The approach-axis form of (7) adds the touchdown knot itself: the relative velocity is continuous, so
+# a condition on [t_TD - 0.04, t_TD) holds at t_TD too, and t_TD is where the ball meets the rim.
+TOUCHDOWN_AXIS_KNOTS = (K_TD - 2, K_TD - 1, K_TD)  # [t_TD - 0.04, t_TD]
 VACANT_KNOTS = tuple(range(1, K_TD))              # (t_TO, t_TD): knot 0 is given, knot 12 is the catch
 DWELL_KNOTS = tuple(range(K_TD, K_TO))            # [t_TD, t_TO): at t_TO the hand accelerates at g
 
