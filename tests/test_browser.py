@@ -36,7 +36,7 @@ def test_type_click_and_watch(live_studio, artifacts) -> None:
     with sync_api.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
         try:
-            page = browser.new_page(viewport={"width": 1500, "height": 900})
+            page = browser.new_page(viewport={"width": 1280, "height": 760})
             page.goto(live_studio.url + "/")
             assert page.get_by_role("link", name="/docs").get_attribute("href") == "/docs"
             view = page.frame_locator("#view")
@@ -48,10 +48,23 @@ def test_type_click_and_watch(live_studio, artifacts) -> None:
             other.goto(live_studio.url + "/")
             other.frame_locator("#view").get_by_role("button", name="Juggle").wait_for(timeout=60_000)
 
+            def type_and_juggle(text: str, seen) -> None:
+                """As a person does: type, then press Juggle (viser sends the typed value a moment
+                after the keystrokes; under load a click can overtake it, so press again if nothing
+                happened)."""
+                siteswap.fill(text)
+                for _ in range(3):
+                    page.wait_for_timeout(600)
+                    view.get_by_role("button", name="Juggle").click()
+                    try:
+                        poll(seen, timeout=20)
+                        return
+                    except AssertionError:
+                        continue
+                poll(seen, timeout=1)
+
             # Type 423: it is juggled.
-            siteswap.fill("423")
-            view.get_by_role("button", name="Juggle").click()
-            poll(lambda: page.locator("#pattern").inner_text() == "423")
+            type_and_juggle("423", lambda: page.locator("#pattern").inner_text() == "423")
             before = int(page.locator("#catches").inner_text())
             poll(lambda: int(page.locator("#catches").inner_text()) >= before + 3)
             poll(lambda: page.locator("#graph circle.node.current").get_attribute("data-state") in LOOP_423
@@ -60,17 +73,14 @@ def test_type_click_and_watch(live_studio, artifacts) -> None:
             assert view.get_by_text("Juggling 423").is_visible()
 
             # Type 432: the explanation shows, nothing else changes.
-            siteswap.fill("432")
-            view.get_by_role("button", name="Juggle").click()
-            view.get_by_text("both land at beat 4").wait_for(timeout=10_000)
+            type_and_juggle("432", lambda: view.get_by_text("both land at beat 4").is_visible())
             assert page.locator("#pattern").inner_text() == "423"
 
             # Click a graph node: the juggler flies there (the path to it is highlighted).
             target = "101010000"
             page.locator(f'#graph circle[data-state="{target}"]').click()
-            poll(lambda: page.locator(f'#graph circle[data-state="{target}"]').get_attribute("class") in
-                 ("node target", "node path target", "node target current", "node path target current")
-                 or live_studio.get("/api/live").json()["target_visits"] > 0, timeout=20)
+            poll(lambda: "target" in page.locator(f'#graph circle[data-state="{target}"]').get_attribute("class"),
+                 timeout=20)
             poll(lambda: page.locator("#graph path.edge.path").count() > 0
                  or live_studio.get("/api/live").json()["target_visits"] > 0, timeout=20)
             page.screenshot(path=str(artifacts / "browser.png"))

@@ -110,7 +110,8 @@ class LiveView:
         self._cycle_start: dict[str, float] = {}
         self.target_visits = 0
         self._last_state: str | None = None
-        self._resume_pattern: str | None = None
+        self._resume_goal = False
+        self.goal: tuple[str, str] = ("pattern", self.pattern)
         self._transition_path: list[str] = []
         self._path_goal: set[str] = set()
         self.transition_latencies: list[float] = []
@@ -158,10 +159,8 @@ class LiveView:
         from server.sim.juggler import Juggler
 
         self.juggler = Juggler(preset=self.preset or "full", seed=self.seed)
-        self.juggler.start(self.pattern)
         self.data = self.juggler.data
-        self.message = f"juggling {self.pattern}"
-        self.gui_message.content = f"**Juggling {self.pattern}**"
+        self._restart(reason="started")
 
     def _counts(self) -> tuple[int, int]:
         if self.juggler is None:
@@ -187,7 +186,9 @@ class LiveView:
         # Looking past the robot's right side keeps it clear of the control panel (right of the view).
         self.server.initial_camera.position = (3.2, -1.6, 2.0)
         self.server.initial_camera.look_at = (1.0, 0.5, 1.5)
-        scene.add_light_directional("/sun", intensity=2.0, wxyz=(0.88, 0.28, 0.36, 0.1), position=(2, -2, 4))
+        # No shadows: they cost the browser more than the whole rest of the scene (software WebGL
+        # stalls the page), and the traced paths and arcs already show where balls are.
+        scene.configure_default_lights(cast_shadow=False)
         self.robot = ModelScene.build(scene, self.model, self.data, skip_body_prefixes=("ball",))
         self.ball_bodies = [
             b for i in range(64) if (b := mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f"ball{i}")) >= 0
@@ -242,9 +243,13 @@ class LiveView:
         points = np.asarray(segments, dtype=np.float32)
         cols = np.asarray(colours, dtype=np.uint8)
         assert self.server
-        self._trace_node = self.server.scene.add_line_segments(
-            f"{ROOT}/traces", points=points, colors=cols, thickness=3.0, thickness_units="screen"
-        )
+        if self._trace_node is None:
+            self._trace_node = self.server.scene.add_line_segments(
+                f"{ROOT}/traces", points=points, colors=cols, thickness=3.0, thickness_units="screen"
+            )
+        else:  # a prop update, not a new scene node each frame (far cheaper for the browser)
+            self._trace_node.points = points
+            self._trace_node.colors = cols
 
     def _draw_arcs(self) -> None:
         """Planned flight arcs, redrawn only when the juggler's plan for them changes."""
@@ -282,6 +287,7 @@ class LiveView:
         gui.add_markdown("**Juggling Studio**: type a siteswap (throws 0, 2-9) and press *Juggle*.")
         self.gui_text = gui.add_text("Siteswap", initial_value=self.pattern, hint="e.g. 3, 423, 531, 97531")
         self.gui_go = gui.add_button("Juggle", hint="juggle it after the shortest transition")
+        self.gui_error = gui.add_markdown("")  # apart from the status, so a restart cannot hide it
         self.gui_message = gui.add_markdown("")
         library = self._library()
         self.gui_library = gui.add_dropdown(
@@ -337,7 +343,7 @@ class LiveView:
 
     def _show_error(self, text: str) -> None:
         self.error = text
-        self.gui_message.content = f"**Not juggled:** {text}"
+        self.gui_error.content = f"**Not juggled:** {text}"
 
     @staticmethod
     def _library() -> list[str]:
@@ -387,8 +393,9 @@ class LiveView:
             self._commands.put(lambda: self._apply_pattern(pattern, asked))
         if state is not None:
             self._commands.put(lambda: self._apply_state(state, asked))
-        self.error = None
         if pattern is not None or state is not None:
+            self.error = None
+            self.gui_error.content = ""
             self.message = f"going to {pattern or '[' + state + ']'}"  # type: ignore[operator]
         return self.snapshot()
 
@@ -409,34 +416,45 @@ class LiveView:
     # ----- commands (simulation thread only) --------------------------------------------------
 
     def _apply_pattern(self, pattern: str, asked: float) -> None:
-        self.target_state = None
-        self._resume_pattern = None
-        if self.juggler is not None:
-            try:
-                throws = self.juggler.request_pattern(pattern)
-            except (SiteswapError, ValueError) as exc:
-                self._show_error(str(exc))
-                return
-            self._pending_transition = {"asked": asked, "beat": self._first_new_beat()}
-            self._set_path(throws, set(analyze(pattern).states(MAX_HEIGHT)))
-        self.pattern = pattern
+        """Juggle `pattern` next; another ball count starts over (a running start, see _restart)."""
+        new_balls = analyze(pattern).balls != self._balls_in_play()
+        self.pattern, self.goal, self.target_state = pattern, ("pattern", pattern), None
         self.gui_text.value = pattern  # a pattern set over REST shows in the box too
         self.message = f"juggling {pattern}"
         self.gui_message.content = f"**Juggling {pattern}** (after the shortest transition)"
-
-    def _apply_state(self, state: str, asked: float) -> None:
         if self.juggler is None:
             return
+        if new_balls:
+            self._restart(reason=f"{analyze(pattern).balls} balls")
+        elif self._ready_for_goal():
+            self._apply_goal(asked)
+
+    def _apply_state(self, state: str, asked: float) -> None:
+        """Fly to `state`, then loop through it; kept as the goal, so a restart flies there again."""
+        self.goal, self.target_state, self.target_visits = ("state", state), state, 0
+        self.gui_message.content = f"**Flying to [{state}]**, then a loop through it"
+        if self.juggler is not None and self._ready_for_goal():
+            self._apply_goal(asked)
+
+    def _ready_for_goal(self) -> bool:
+        """Not while a drop is shown or the running start is on: the goal is applied after those."""
+        return not self.juggler.drops and not self._resume_goal
+
+    def _apply_goal(self, asked: float | None = None) -> None:
+        kind, value = self.goal
         try:
-            throws = self.juggler.request_state(f"[{state}]")
+            if kind == "pattern":
+                throws = self.juggler.request_pattern(value)
+                goal_states = set(analyze(value).states(MAX_HEIGHT))
+            else:
+                throws = self.juggler.request_state(f"[{value}]")
+                goal_states = {value}
         except (SiteswapError, ValueError) as exc:
             self._show_error(str(exc))
             return
-        self._set_path(throws, {state})
-        self.target_state = state
-        self.target_visits = 0
-        self._pending_transition = {"asked": asked, "beat": self._first_new_beat()}
-        self.gui_message.content = f"**Flying to [{state}]**, then a loop through it"
+        if asked is not None:
+            self._pending_transition = {"asked": asked, "beat": self._first_new_beat()}
+        self._set_path(throws, goal_states)
 
     def _apply_preset(self, preset: str) -> None:
         """The preset goes with every cycle request, so the same juggler restarts under the new one."""
@@ -448,24 +466,20 @@ class LiveView:
             self._restart()
             self.message = f"preset {preset}: juggling {self.pattern}"
 
-    def _restart(self) -> None:
-        """Start over from the ground state with the current pattern (a clicked target is forgotten:
-        flying a transition straight out of the start is what is most likely to drop again)."""
+    def _restart(self, reason: str = "") -> None:
+        """Start over from rest. A running start: the ground pattern (cascade/fountain) first, then,
+        after a few catches, the shortest transition to the goal (the pattern or the clicked state),
+        which the juggler flies more reliably than a pattern's entry straight from rest."""
         if self.juggler is not None:
             ground = str(self._balls_in_play())
-            if self.pattern == ground:
-                self.juggler.restart()
-            else:
-                # A running start: the cascade/fountain first, then the shortest transition into the
-                # pattern, which the juggler flies more reliably than a pattern's entry from rest.
-                self.juggler.start(ground)
-                self._resume_pattern = self.pattern
-        self.target_state = None
+            self.juggler.start(ground)
+            self._resume_goal = self.goal != ("pattern", ground)
         self._transition_path, self._path_goal = [], set()
         self._pending_transition = None
         self._last_drop_wall = None
-        self.message = f"restarted: juggling {self.pattern}"
-        self.gui_message.content = f"**Restarted**: juggling {self.pattern}"
+        doing = f"juggling {self.pattern}" if self.goal[0] == "pattern" else f"flying to [{self.goal[1]}]"
+        self.message = f"{reason or 'restarted'}: {doing}"
+        self.gui_message.content = f"**{(reason or 'restarted').capitalize()}**: {doing}"
 
     # ----- the loop ---------------------------------------------------------------------------
 
@@ -506,9 +520,9 @@ class LiveView:
                 self._rt_window.append((now, self._sim_time))
                 self._watch_events(self.juggler.poll_events(), time.monotonic())
                 self._watch_state()
-                if self._resume_pattern and self.juggler.catches >= RUNNING_START_CATCHES:
-                    self.juggler.request_pattern(self._resume_pattern)
-                    self._resume_pattern = None
+                if self._resume_goal and self.juggler.catches >= RUNNING_START_CATCHES:
+                    self._resume_goal = False
+                    self._apply_goal()
                 self._watch_drops(now)
             self._update_scene(now)
             self._rate.tick(now)
