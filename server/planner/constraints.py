@@ -37,7 +37,7 @@ TAKEOFF_AXIS_DEG = 15.0     # funnel axis within this of the takeoff velocity
 # A ball that comes in within 20 deg (the wall angle) of the axis, aimed at the site, meets no wall
 # before it is seated. The sim helper's experiment used 10 deg; with 10 deg 5 of the 422 throw
 # triples failed to solve (from warm starts), with 15 deg none of them (docs/planner.md).
-TOUCHDOWN_AXIS_DEG = 15.0
+TOUCHDOWN_AXIS_DEG = 10.0
 REL_SPEED_EPS = 1e-4        # (m/s)^2: smoothed |x_d - b_d| (a relative speed of ~1-5 m/s here)
 JOINT_MARGIN = 0.01         # rad kept from each joint range end (the cubic between knots may bulge)
 QD_MAX = 20.0               # rad/s, every joint (a 3-to-9 transition needs ~14 rad/s at joint 2)
