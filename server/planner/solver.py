@@ -83,7 +83,8 @@ class Planner:
         self._cold = ca.nlpsol(name, "ipopt", source, IPOPT_OPTS)
         self._warm = ca.nlpsol(name, "ipopt", source, {**IPOPT_OPTS, **WARM_OPTS})
         self._lq = _LQGuess(self.problem)
-        self.library: dict[tuple, _Solution] = {}
+        self._library: dict[tuple, _Solution] = {}
+        self.recent: dict[tuple, _Solution] = {}
         self._library_key = f"{side}_{self.hand.fingerprint()}_{_problem_hash(self.problem)}"
         self._lock = threading.Lock()
         # build the whole library when a cycle fails with no neighbour to seed from (scene hands only)
@@ -169,7 +170,9 @@ class Planner:
         start = self.library.get(key) if warm != "lq" else None
         if start is None and warm != "lq":   # the same triple under another preset: closer than LQ
             start = next((s for k, s in self.library.items() if k[:3] == key[:3]), None)
-        tries = ([("library", start), ("continuation", start)] if start is not None else [])
+        recent = self.recent.get(key) if warm == "auto" else None
+        tries = [("previous", recent)] if recent is not None else []
+        tries += [("library", start), ("continuation", start)] if start is not None else []
         tries += [("lq", None), ("neighbour", None)]
         for how, sol in tries:
             if how == "continuation":
@@ -208,10 +211,13 @@ class Planner:
             ok = stats["return_status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level") and viol <= TOL
             if ok:
                 break
-        if ok:   # the newest solution of a triple is the best warm start for its next occurrence
+        if ok:
+            sol = _Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel(), p[:NZ].copy())
             with self._lock:
-                self.library[key] = _Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel(),
-                                              p[:NZ].copy())
+                # the newest solution of a triple is the best warm start for its next occurrence; the
+                # library keeps its first (from the nominal start), so fallbacks do not depend on history
+                self.recent[key] = sol
+                self.library.setdefault(key, sol)
         plan = self._make_plan(req, ctx, inc, enforced, p, w, evaluated, stats, total_ms, viol, ok, how, attempts)
         plan.solve_cpu_ms, plan.eval_ms = cpu_ms, eval_ms
         return plan
@@ -277,6 +283,18 @@ class Planner:
         return [by_name[c.name] for c in CONSTRAINTS if c.name in by_name]
 
     # ---- warm-start library ------------------------------------------------------------------
+    @property
+    def library(self) -> dict[tuple, _Solution]:
+        """(prev, incoming, next, preset, disabled) -> solution from the nominal start state."""
+        return self._library
+
+    @library.setter
+    def library(self, value: dict) -> None:
+        """Replacing the library (a session restoring a snapshot) also forgets the recent solutions,
+        so a run depends only on the library it starts from."""
+        self._library = value
+        self.recent = {}
+
     def _build_library(self, preset: str) -> None:
         """Solve every throw triple of `preset` (cold, ~15 s) and save; see `bench.build_library`."""
         from server.planner.bench import build_library
