@@ -102,13 +102,12 @@ def bench_live(seconds: float = 10.0) -> None:
             clients = [threading.Thread(target=_count_frames, args=(server.url, seconds, counts, i)) for i in range(2)]
             for t in clients:
                 t.start()
-            rates, factors, seen = [], [], 0
+            rates, factors = [], []
             end = time.monotonic() + seconds
             while time.monotonic() < end:
                 s = server.get("/api/live")
                 rates.append(s["view_updates_per_s"])
                 factors.append(s["real_time_factor"])
-                seen = max(seen, s["clients"])
                 time.sleep(0.5)
             for t in clients:
                 t.join(seconds + 30)
@@ -117,7 +116,7 @@ def bench_live(seconds: float = 10.0) -> None:
             print(f"  view updates/s (server side): mean {statistics.mean(rates):.1f}, min {min(rates):.1f}")
             print(f"  real-time factor: mean {statistics.mean(factors):.2f}, min {min(factors):.2f}")
             print(f"  websocket frames/s per client: {', '.join(f'{c / seconds:.1f}' for c in counts)}")
-            print(f"  catches {s['catches']}, drops {s['drops']}, clients connected at once {seen}")
+            print(f"  catches {s['catches']}, drops {s['drops']}")
 
             latencies = []
             for pattern in ("645", "744", "5", "645", "5"):
