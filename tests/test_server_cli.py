@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import socket
 import subprocess
 import sys
 
+import websockets
 from conftest import REPO
 
 
@@ -40,3 +43,12 @@ def test_serve_prints_the_address_and_answers(start_studio) -> None:
     assert studio.url.startswith("http://127.0.0.1:")
     assert studio.get("/api/health").json()["status"] == "ok"
     assert studio.get("/api/live").status_code == 503  # no live view asked for: said so, not a 500
+    assert studio.post("/api/live", json={"pattern": "3"}).status_code == 503
+
+    async def relay_close_code() -> int | None:
+        ws = await websockets.connect(studio.url.replace("http://", "ws://") + "/viser")
+        with contextlib.suppress(websockets.exceptions.ConnectionClosed):
+            await asyncio.wait_for(ws.recv(), timeout=10)
+        return ws.close_code
+
+    assert asyncio.run(relay_close_code()) == 1013  # "try again later", not a hang

@@ -53,6 +53,9 @@ def viser_relay_router(get_port: Callable[[WebSocket], int | None]) -> APIRouter
     async def _relay(browser: WebSocket) -> None:
         port = get_port(browser)
         if port is None:
+            # Accept, then close with a code the client understands (closing before accepting is
+            # an HTTP 403 at the handshake, which reads as "forbidden").
+            await browser.accept()
             await browser.close(code=1013, reason="the live view is not running")
             return
         offered = list(browser.scope.get("subprotocols", []))
@@ -66,6 +69,7 @@ def viser_relay_router(get_port: Callable[[WebSocket], int | None]) -> APIRouter
                 ping_interval=None,
             )
         except (OSError, websockets.exceptions.WebSocketException) as exc:
+            await browser.accept()
             await browser.close(code=1011, reason=f"viser unreachable: {exc}"[:120])
             return
         await browser.accept(subprotocol=upstream.subprotocol)

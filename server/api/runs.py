@@ -212,12 +212,15 @@ def worker_main(db: str, run_id: str, home: str | None) -> None:
     if run is None:
         return
     last_check = [0.0, False]
+    parent = os.getppid()
 
     def progress(*args: Any, **kwargs: Any) -> None:
         fraction, message = _progress_args(args, kwargs)
         store.progress(run_id, fraction, message)
 
     def should_stop() -> bool:
+        if os.getppid() != parent:  # the studio died: stop; its next start re-queues this run
+            return True
         now = time.monotonic()
         if now - last_check[0] > 0.5:  # a DB read at most twice a second
             last_check[0] = now
