@@ -50,6 +50,12 @@ def _plan(args: argparse.Namespace) -> int:
     from server.planner.scenarios import ball_arcs
     from server.planner.solver import default_planner
 
+    from server.planner.constraints import constraint_names
+
+    try:
+        constraint_names(args.preset, frozenset(args.disable))   # before the seconds of start-up
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     key, sc = _triple(args)
     planner = default_planner(args.side)
     hands = {s: from_robot(s) for s in ("left", "right")}
