@@ -33,6 +33,8 @@ def poll(check, timeout=45.0, every=0.25):
 
 def test_type_click_and_watch(live_studio, artifacts) -> None:
     sync_api = pytest.importorskip("playwright.sync_api")
+    # The juggler first (without the planner's compiled cache its set-up takes minutes).
+    poll(lambda: live_studio.get("/api/live").json().get("simulating"), timeout=400, every=1.0)
     with sync_api.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
         try:

@@ -53,7 +53,8 @@ def test_websocket_is_relayed_to_viser(live_studio) -> None:
 
 
 def test_live_juggles_and_takes_a_typed_siteswap(live_studio) -> None:
-    live = wait_live(live_studio, lambda s: s.get("simulating") and s.get("catches", 0) >= 3)
+    # On a machine without the planner's compiled cache the first juggler takes minutes to set up.
+    live = wait_live(live_studio, lambda s: s.get("simulating") and s.get("catches", 0) >= 3, timeout=400)
     assert live["balls"] == 3 and live["view_updates_per_s"] >= 20
 
     bad = live_studio.post("/api/live", json={"pattern": "432"})
