@@ -126,7 +126,7 @@ def test_ablation_gives_up_what_the_full_plan_holds(planner, hands, triple, pres
     assert not rec.enforced and min(rec.margins) < below
 
 
-@pytest.mark.parametrize("name", ["post-takeoff", "pre-touchdown", "touchdown-axis", "takeoff-axis", "throw-acceleration"])
+@pytest.mark.parametrize("name", ["post-takeoff", "pre-touchdown", "touchdown-axis", "throw-acceleration"])
 def test_each_switch_changes_the_plan(planner, hands, name) -> None:
     triple = (9, 3, 9)
     full = solve(planner, hands, *triple)

@@ -24,7 +24,16 @@ from server.planner.timing import H, KNOT_TIMES, N_STEPS
 
 NZ = 12                      # q, qd, qdd of 4 joints
 NW = N_STEPS * NZ            # 288 variables
-NP = NZ + 6 * N_BALL_SLOTS + 3
+P_DIR = NZ + 6 * N_BALL_SLOTS           # unit takeoff velocity (3)
+P_NOMINAL = P_DIR + 3                     # nominal joint state at the takeoff (12)
+NP = P_NOMINAL + NZ
+# Takeoff-posture regularisation: the task rows (3)-(5) leave the arm's redundancy free at the
+# takeoff (one direction each in q, qd and qdd), so end states, and with them the next cycle's start,
+# wandered by tens of rad/s^2 between throw triples and the warm starts met starts far from their
+# own. A weak pull towards the nominal takeoff state (scales 0.1 rad, 1 rad/s, 20 rad/s^2) pins that
+# redundancy; it only acts along it, where the cost is otherwise flat.
+TAKEOFF_POSTURE_WEIGHT = 10.0
+TAKEOFF_POSTURE_SCALE = np.array([0.1] * 4 + [1.0] * 4 + [20.0] * 4)
 BLOCKS = {"q": slice(0, 4), "qd": slice(4, 8), "qdd": slice(8, 12)}
 N_DYN = N_STEPS * 8          # q and qd continuity rows
 
@@ -52,7 +61,7 @@ class Problem:
         p = ca.SX.sym("p", NP)
         z = [p[:NZ]] + [w[NZ * (k - 1):NZ * k] for k in range(1, N_STEPS + 1)]
         balls = [(p[NZ + 6 * s:NZ + 6 * s + 3], p[NZ + 6 * s + 3:NZ + 6 * s + 6]) for s in range(N_BALL_SLOTS)]
-        takeoff_dir = p[NZ + 6 * N_BALL_SLOTS:]
+        takeoff_dir = p[P_DIR:P_DIR + 3]
 
         kin = hand.kinematics
         knots: list[KnotSymbols] = []
@@ -69,6 +78,9 @@ class Problem:
             dyn.append(b.q - (a.q + H * a.qd + H**2 / 2 * a.qdd + H**3 / 6 * jerk))
             dyn.append(b.qd - (a.qd + H * a.qdd + H**2 / 2 * jerk))
             cost = cost + step_cost(a.qdd, b.qdd)
+
+        dev = (z[N_STEPS] - p[P_NOMINAL:P_NOMINAL + NZ]) / ca.DM(TAKEOFF_POSTURE_SCALE)
+        cost = cost + TAKEOFF_POSTURE_WEIGHT * ca.dot(dev, dev)
 
         rows, self.blocks, self.xblocks = [], [], []
         n = N_DYN

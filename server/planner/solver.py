@@ -27,7 +27,7 @@ from server.planner.constraints import (
 from server.planner.compile import compiled_library
 from server.planner.hand import HandModel, from_robot
 from server.planner.plan import ConstraintRecord, Plan
-from server.planner.problem import BLOCKS, N_DYN, NP, NW, NZ, Problem
+from server.planner.problem import BLOCKS, N_DYN, NP, NW, NZ, P_DIR, P_NOMINAL, Problem
 from server.planner.timing import GRAVITY, H, K_TD, KNOT_TIMES, N_STEPS, T_TD, VACANT_KNOTS
 from server.paths import cache_dir
 
@@ -138,7 +138,8 @@ class Planner:
             active[s] = True
             in_hand[s] = np.linalg.norm(b0 - x0) < D_NEAR
         v_to = np.asarray(self.hand.takeoff_velocity(req.next_throw), float)
-        p[NZ + 6 * N_BALL_SLOTS:] = v_to / np.linalg.norm(v_to) if req.next_throw else np.array([0, 0, 1.0])
+        p[P_DIR:P_DIR + 3] = v_to / np.linalg.norm(v_to) if req.next_throw else np.array([0, 0, 1.0])
+        p[P_NOMINAL:P_NOMINAL + NZ] = np.concatenate(self._lq.terminal(self.hand, req.next_throw))
         speed = float(np.linalg.norm(req.incoming.at(T_TD)[1])) if req.incoming is not None else 0.0
         ctx = CycleContext(req.prev_throw, inc_throw, req.next_throw, self.hand.b_takeoff, v_to, active,
                            in_hand, self.hand.q_lower, self.hand.q_upper, speed)
@@ -373,8 +374,8 @@ class _LQGuess:
         self._grad_expr = ca.substitute(grad, w, ca.DM.zeros(NW))
         self._dyn_expr = ca.substitute(dyn, w, ca.DM.zeros(NW))
         self._z0, self._shift = z0, None
-        self._grad0 = ca.Function("grad0", [z0], [self._grad_expr])
-        self._dyn0 = ca.Function("dyn0", [z0], [self._dyn_expr])
+        self._grad0 = ca.Function("grad0", [p], [self._grad_expr])
+        self._dyn0 = ca.Function("dyn0", [p], [self._dyn_expr])
         a_dyn = np.asarray(ca.evalf(ca.jacobian(dyn, w)))
         self._kkt = {}
         for catches in (False, True):
@@ -416,11 +417,11 @@ class _LQGuess:
 
     def guess(self, hand: HandModel, p: np.ndarray, ctx: CycleContext) -> np.ndarray:
         q, qd, qdd = self.terminal(hand, ctx.next_throw)
-        rhs = [-np.asarray(self._dyn0(p[:NZ])).ravel(), np.concatenate([q, qd, qdd])]
+        rhs = [-np.asarray(self._dyn0(p)).ravel(), np.concatenate([q, qd, qdd])]
         if ctx.catches:
             rhs.append(np.asarray(hand.q_touchdown[ctx.incoming_throw], float))
         inv, m = self._kkt[ctx.catches]
-        b = np.concatenate([-np.asarray(self._grad0(p[:NZ])).ravel(), *rhs])
+        b = np.concatenate([-np.asarray(self._grad0(p)).ravel(), *rhs])
         return (inv @ b)[:NW]
 
 
