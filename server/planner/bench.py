@@ -1,9 +1,9 @@
 """Planner benchmark: every (previous, incoming, next) triple of vanilla siteswaps with throws {0, 2..9}.
 
-Per triple: the balls in flight of a representative juggling state (`scenarios`), thrown with small
-seeded errors (5 mm, 2 cm/s), and a start state that is the end of the library plan of a randomly
-chosen predecessor cycle (so the warm start never sees its own start state). The library itself
-(one solution per triple, from the nominal takeoff state) is built first and cached; building it is
+Per triple: the balls in flight of a representative juggling state (`scenarios`), measured at the
+planning time with small seeded errors (5 mm, 2 cm/s), and a start state that is the end of the
+library plan of a randomly chosen predecessor cycle (so the warm start never sees its own start
+state). The library itself (one solution per triple, from the nominal takeoff state) is built first and cached; building it is
 not timed. Timing is the IPOPT call only, pinned to one core.
 """
 
@@ -37,9 +37,13 @@ def pin_one_core() -> int | None:
 
 
 def _noisy(arc: BallArc | None, rng: np.random.Generator) -> BallArc | None:
+    """The ball as measured at the planning time (t = 0), with errors: as the sim passes it. (Applied
+    at the throw time instead, 2 cm/s moves a 9's catch point by ~4 cm: a throw error, not the
+    planner's input noise; with the 10 deg touchdown axis 3 of 422 triples then had no solution.)"""
     if arc is None:
         return None
-    return BallArc(arc.t, arc.p + rng.normal(0, POS_NOISE, 3), arc.v + rng.normal(0, VEL_NOISE, 3))
+    p, v = arc.at(0.0)
+    return BallArc(0.0, p + rng.normal(0, POS_NOISE, 3), v + rng.normal(0, VEL_NOISE, 3))
 
 
 @dataclass

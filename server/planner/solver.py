@@ -32,6 +32,7 @@ from server.planner.timing import GRAVITY, H, K_TD, KNOT_TIMES, N_STEPS, T_TD, V
 from server.paths import cache_dir
 
 VALID_THROWS = (0, 2, 3, 4, 5, 6, 7, 8, 9)
+CONTINUATION_STEPS = 4      # solves of the start-state continuation fallback (3 intermediate + final)
 TOL = 1e-6                  # largest constraint violation of a successful plan (m, m/s, rad, ...)
 OTHERS_RADIUS = 1.0         # other balls farther than this from the hand's region all cycle are ignored
 
@@ -177,17 +178,21 @@ class Planner:
         tries += [("lq", None), ("neighbour", None)]
         for how, sol in tries:
             if how == "continuation":
-                # a start state far from the stored one: first solve halfway between the two
-                # start states (from the stored solution), then from there (3 + 3 iterations)
-                p_mid = p.copy()
-                p_mid[:NZ] = 0.5 * (p[:NZ] + sol.z0)
-                attempts += 1
-                out = self._run(self._warm, p_mid, (lbg, ubg, lbx, ubx), self._warm_args(sol, p_mid))
-                total_ms, cpu_ms, eval_ms = total_ms + out[1], cpu_ms + out[2], eval_ms + out[3]
-                if self._warm.stats()["return_status"] not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+                # a start state far from the stored one: walk the start state over from the stored
+                # one in CONTINUATION_STEPS - 1 intermediate solves, each from the previous one
+                for i in range(1, CONTINUATION_STEPS):
+                    p_mid = p.copy()
+                    p_mid[:NZ] = sol.z0 + (p[:NZ] - sol.z0) / (CONTINUATION_STEPS - i + 1)   # equal steps
+                    attempts += 1
+                    out = self._run(self._warm, p_mid, (lbg, ubg, lbx, ubx), self._warm_args(sol, p_mid))
+                    total_ms, cpu_ms, eval_ms = total_ms + out[1], cpu_ms + out[2], eval_ms + out[3]
+                    if self._warm.stats()["return_status"] not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+                        sol = None
+                        break
+                    sol = _Solution(np.asarray(out[0]["x"]).ravel(), np.asarray(out[0]["lam_g"]).ravel(),
+                                    np.asarray(out[0]["lam_x"]).ravel(), p_mid[:NZ].copy())
+                if sol is None:
                     continue
-                sol = _Solution(np.asarray(out[0]["x"]).ravel(), np.asarray(out[0]["lam_g"]).ravel(),
-                                np.asarray(out[0]["lam_x"]).ravel(), p_mid[:NZ].copy())
             if how == "neighbour":   # homotopy seeds, only when everything else failed
                 if not self._neighbours(key, start) and self.auto_library:
                     self._build_library(req.preset)   # once: seeds for the hard triples (2-then-8)
