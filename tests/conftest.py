@@ -94,8 +94,17 @@ def start_studio(tmp_path: Path) -> Iterator[Callable[..., Studio]]:
         studio.stop()
 
 
+@pytest.fixture(scope="session")
+def planner_ready() -> None:
+    """Build the juggler once in this process, so that the planner's compiled functions are on disk
+    before a studio or a run worker needs them (a cold cache costs minutes, once per machine)."""
+    from server.sim.juggler import Juggler
+
+    Juggler().start("3")
+
+
 @pytest.fixture(scope="module")
-def live_studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Studio]:
+def live_studio(tmp_path_factory: pytest.TempPathFactory, planner_ready: None) -> Iterator[Studio]:
     """One studio with the live view, shared by a module's tests (starting one costs seconds)."""
     studio = Studio(tmp_path_factory.mktemp("live-home"), [])
     studio.start()

@@ -42,7 +42,7 @@ def test_bad_input_gets_422_with_the_explanation(start_studio) -> None:
     assert studio.get("/api/runs").json()["runs"] == []  # nothing bad was stored
 
 
-def test_runs_are_submitted_listed_run_and_cancelled(start_studio) -> None:
+def test_runs_are_submitted_listed_run_and_cancelled(start_studio, planner_ready) -> None:
     studio = start_studio("--no-live", "--workers", "1")
     t0 = time.monotonic()
     short = studio.post("/api/runs", json={"kind": "pattern", "patterns": ["3"], "catches": 6})
@@ -73,7 +73,7 @@ def test_runs_are_submitted_listed_run_and_cancelled(start_studio) -> None:
     assert studio.get("/api/runs", params={"status": "cancelled"}).json()["counts"]["cancelled"] == 2
 
 
-def test_queued_and_running_runs_survive_a_restart(start_studio) -> None:
+def test_queued_and_running_runs_survive_a_restart(start_studio, planner_ready) -> None:
     studio = start_studio("--no-live", "--workers", "1")
     ids = [
         studio.post("/api/runs", json={"kind": "pattern", "patterns": [p], "catches": 4}).json()["id"]
