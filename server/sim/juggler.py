@@ -317,7 +317,10 @@ class Juggler:
             thrown = j - b
             p, v = self._arc_at(self._nominal_arc(thrown, b), 0.0)
             if j == 0:  # resting in the right hand at its takeoff: moving with the hand
-                p, v = self.kin["right"].pose(q_r)[0], self.kin["right"].jacobian(q_r) @ qd_r
+                # 0.5 mm off the funnel floor along e_h: set exactly at the site, the floor contact
+                # kicked it by ~6 N for 2 ms (0.1 m/s: a first 9 landed 28 cm off, 744/9/97/633 dropped)
+                site, e_h = self.kin["right"].pose(q_r)
+                p, v = site + 5e-4 * e_h, self.kin["right"].jacobian(q_r) @ qd_r
             self._set_ball(j, p, v)
         mujoco.mj_forward(m, d)
 
