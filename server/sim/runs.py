@@ -104,7 +104,9 @@ class RunResult:
         return d
 
 
-def _robot_throw_problem(throws: tuple[int, ...], what: str, max_height: int) -> str | None:
+def robot_throw_problem(throws: tuple[int, ...], what: str, max_height: int = MAX_HEIGHT) -> str | None:
+    """Why the arms cannot make these throws (a 1, or above `max_height`), or None; the one check
+    runs, the CLI and the live view share."""
     if 1 in throws:
         return (f"{what} has a 1-throw, which this robot cannot make (paper III-A: it would need an "
                 "actuated wrist and a dwell ratio below 0.5); pick a pattern without 1s")
@@ -154,7 +156,7 @@ def check_config(config: RunConfig, scene_balls: int | None = None) -> list[Site
             s = Siteswap.parse(text)
         except SiteswapError as exc:
             raise RunConfigError(f"{text!r}: {exc}") from exc
-        problem = _robot_throw_problem(s.throws, str(s), config.max_height)
+        problem = robot_throw_problem(s.throws, str(s), config.max_height)
         if problem:
             raise RunConfigError(problem)
         if s.balls > scene_balls:

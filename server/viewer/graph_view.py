@@ -10,11 +10,8 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+from server.sim.schedule import EXCLUDED, MAX_HEIGHT  # the robot's throws: the simulation's, not a copy
 from server.siteswap.graph import state_graph
-
-MAX_HEIGHT = 9
-EXCLUDE = (1,)
-"""The robot never throws a 1 (its flight time would be <= 0 at dwell ratio 0.5)."""
 
 
 def excitation(state: str) -> int:
@@ -25,7 +22,7 @@ def excitation(state: str) -> int:
 @lru_cache(maxsize=16)
 def graph_layout(balls: int, max_height: int = MAX_HEIGHT) -> dict:
     """Nodes with x, y in [0, 1] and the edges (throw labels) of the b-ball graph."""
-    graph = state_graph(balls, max_height, exclude=EXCLUDE)
+    graph = state_graph(balls, max_height, exclude=EXCLUDED)
     columns: dict[int, list[str]] = {}
     for node in graph.nodes:
         columns.setdefault(excitation(node), []).append(node)
@@ -39,4 +36,4 @@ def graph_layout(balls: int, max_height: int = MAX_HEIGHT) -> dict:
             y = (i + 0.5 + (tallest - len(states)) / 2) / tallest
             nodes.append({"state": s, "x": ex / span, "y": y, "excitation": ex})
     edges = [{"from": a, "to": b, "throw": d["throw"]} for a, b, d in graph.edges(data=True)]
-    return {"balls": balls, "max_height": max_height, "exclude": list(EXCLUDE), "nodes": nodes, "edges": edges}
+    return {"balls": balls, "max_height": max_height, "exclude": list(EXCLUDED), "nodes": nodes, "edges": edges}

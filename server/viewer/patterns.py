@@ -4,21 +4,18 @@ from __future__ import annotations
 
 from server.siteswap.errors import SiteswapError
 from server.siteswap.notation import analyze
-from server.viewer.graph_view import EXCLUDE, MAX_HEIGHT
+from server.sim.runs import robot_throw_problem
 
 
 def validate_pattern(text: str) -> str:
-    """The siteswap as the core writes it, or SiteswapError with the explanation (and the fix)."""
+    """The siteswap as the core writes it, or SiteswapError with the explanation (and the fix).
+
+    The robot's limits are the simulation's (`robot_throw_problem`), so the live view refuses what a run refuses.
+    """
     siteswap = analyze(text)
-    if siteswap.max_throw > MAX_HEIGHT:
-        raise SiteswapError(
-            f"{siteswap}: throws above {MAX_HEIGHT} are out of the robot's reach; use throws 0 and 2-{MAX_HEIGHT}"
-        )
-    if set(siteswap.throws) & set(EXCLUDE):
-        raise SiteswapError(
-            f"{siteswap}: the robot cannot throw a 1 (its flight time would be zero at dwell ratio 0.5); "
-            f"use throws 0 and 2-{MAX_HEIGHT}"
-        )
+    problem = robot_throw_problem(siteswap.throws, str(siteswap))
+    if problem:
+        raise SiteswapError(problem)
     if siteswap.balls < 1:
         raise SiteswapError(f"{siteswap} juggles no ball; pick a pattern with at least one ball")
     return siteswap.pattern
