@@ -31,6 +31,9 @@ def test_bad_input_gets_422_with_the_explanation(start_studio) -> None:
         ({"kind": "dance", "patterns": ["3"]}, "kind"),
         ({"kind": "pattern", "patterns": ["3"], "catches": 0}, "catches"),
         ({"kind": "pattern", "patterns": ["3"], "path": "/etc/passwd"}, "path"),
+        ({"kind": "pattern", "patterns": ["3"], "catches": "5"}, "catches"),  # a string is not a count
+        ({"kind": "pattern", "patterns": ["3"], "catches": True}, "catches"),
+        ({"kind": "walk", "balls": 2, "patterns": ["3"]}, "walk takes balls"),
     ]
     for body, words in cases:
         r = studio.post("/api/runs", json=body)

@@ -16,7 +16,7 @@ router = APIRouter(prefix="/api/live", tags=["live"])
 class LiveRequest(BaseModel):
     """Every field is optional; only those given change."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", strict=True)  # "5" or true is not a count: 422, not a guess
     pattern: str | None = Field(None, max_length=100, description="a siteswap, e.g. 423", examples=["423"])
     state: str | None = Field(
         None, max_length=40, description="a state of the current graph (0/1, leftmost = now): fly there and loop through it"

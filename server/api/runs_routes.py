@@ -15,7 +15,7 @@ router = APIRouter(prefix="/api/runs", tags=["runs"])
 class RunRequest(BaseModel):
     """A scripted run; the fields of `server.sim.runs.RunConfig`."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", strict=True)  # "5" or true is not a count: 422, not a guess
     kind: Literal["pattern", "sequence", "between", "walk"] = Field(
         description="pattern: one siteswap; sequence: several in turn; between: back and forth between two; "
         "walk: a random walk on the state graph of `balls` balls"
@@ -34,7 +34,10 @@ def _check(body: RunRequest) -> dict[str, Any]:
     The simulation's own check (`check_config`: the siteswap core's validation plus what the robot
     can throw and the scene can hold) decides, so the REST API and the CLI refuse the same things.
     """
-    from server.sim.runs import RunConfig, check_config
+    from server.sim.runs import RunConfig, RunConfigError, check_config
+
+    if body.kind == "walk" and body.patterns:  # RunConfig's default patterns would hide them from check_config
+        raise RunConfigError("a walk takes balls, not patterns: drop `patterns` or use kind 'pattern'")
 
     config = RunConfig.from_dict(body.model_dump(exclude_none=True))
     parsed = check_config(config)
