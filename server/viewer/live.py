@@ -24,7 +24,7 @@ import viser
 
 from server.siteswap.errors import SiteswapError
 from server.siteswap.notation import analyze
-from server.siteswap.states import state_to_str, str_to_state, throw_from
+from server.siteswap.states import parse_state, state_to_str, str_to_state, throw_from
 from server.viewer.graph_view import MAX_HEIGHT
 from server.viewer.patterns import validate_pattern
 from server.viewer.scene import ROOT, ModelScene
@@ -400,18 +400,16 @@ class LiveView:
         return self.snapshot()
 
     def _validate_state(self, state: str) -> str:
-        text = state.strip().strip("[]").replace(",", "").replace(" ", "")
+        mask, width = parse_state(state)  # the core's reading of a state: [1101], 1,1,0,1 or 1101
         balls = self._balls_in_play()
-        if not text or set(text) - {"0", "1"}:
-            raise SiteswapError(f"state {state!r} is not a string of 0s and 1s such as '110100000'")
-        if len(text) > MAX_HEIGHT:
+        if width > MAX_HEIGHT:
             raise SiteswapError(f"state {state!r} is longer than the max height {MAX_HEIGHT}")
-        if text.count("1") != balls:
+        if mask.bit_count() != balls:
             raise SiteswapError(
-                f"state [{text}] holds {text.count('1')} balls but the juggler juggles {balls}; "
+                f"state {state!r} holds {mask.bit_count()} balls but the juggler juggles {balls}; "
                 f"click a state of the {balls}-ball graph"
             )
-        return text.ljust(MAX_HEIGHT, "0")
+        return state_to_str(mask, MAX_HEIGHT)
 
     # ----- commands (simulation thread only) --------------------------------------------------
 
