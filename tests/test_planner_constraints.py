@@ -15,28 +15,14 @@ import pytest
 
 from server.planner import PRESETS, CycleRequest, constraint_names
 from server.planner.constraints import BY_NAME, TOUCHDOWN_AXIS_DEG
-from server.planner.hand import from_robot
 from server.planner.scenarios import ball_arcs, scenarios
-from server.planner.solver import Planner, default_planner
 from server.planner.timing import K_TD, KNOT_TIMES, TOUCHDOWN_AXIS_KNOTS
+from test_planner_core import hands, planner, request  # noqa: F401 - shared module fixtures
 
 pytestmark = pytest.mark.slow
 
 
-@pytest.fixture(scope="module")
-def planner() -> Planner:
-    return default_planner("right")
-
-
-@pytest.fixture(scope="module")
-def hands():
-    return {s: from_robot(s) for s in ("left", "right")}
-
-
-def _request(planner: Planner, hands, prev: int, inc: int, nxt: int, **kw) -> CycleRequest:
-    incoming, others = ball_arcs(scenarios()[(prev, inc, nxt)], hands, "right")
-    q0, qd0, qdd0 = planner.nominal_start(prev)
-    return CycleRequest("right", q0, qd0, qdd0, prev, nxt, incoming, others, incoming_throw=inc, **kw)
+_request = request   # the helper of test_planner_core (one scenario per throw triple)
 
 
 def approach_angles(plan, req: CycleRequest) -> list[float]:
