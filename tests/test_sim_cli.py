@@ -29,6 +29,7 @@ def _cli(*args: str, env_home: str) -> subprocess.CompletedProcess:
     (["run", "3a"], ["not a whole number"]),
     (["run", "423", "--preset", "fast"], ["unknown preset", "baseline"]),
     (["run", "423", "--catches", "0"], ["positive"]),
+    (["run", "423", "--catches", "99999999999999999999"], ["above the limit"]),
     (["run"], ["give a pattern"]),
 ])
 def test_refusals_name_the_reason(tmp_path, args, words) -> None:

@@ -31,6 +31,7 @@ from server.sim.schedule import EXCLUDED, MAX_HEIGHT, ThrowStream
 
 KINDS = ("pattern", "sequence", "between", "walk")
 PRESET_NAMES = ("full", "baseline", "no-rollout", "no-premature-contact")
+MAX_CATCHES = 1_000_000  # choice: ~67 h of simulated juggling (a catch a beat, 0.24 s); beyond it a typo, not a plan (REST caps lower)
 BEATS_EACH = 8  # choice: each pattern of a sequence is juggled for >= 8 beats before the next transition
 
 
@@ -125,6 +126,8 @@ def check_config(config: RunConfig, scene_balls: int | None = None) -> list[Site
         raise RunConfigError(f"unknown preset {config.preset!r}: use one of {', '.join(PRESET_NAMES)}")
     if not isinstance(config.catches, int) or config.catches < 1:
         raise RunConfigError(f"catches must be a positive whole number, got {config.catches!r}")
+    if config.catches > MAX_CATCHES:
+        raise RunConfigError(f"catches {config.catches} is above the limit of {MAX_CATCHES}; ask for fewer catches")
     if not 2 <= config.max_height <= MAX_HEIGHT:
         raise RunConfigError(f"max height must be between 2 and {MAX_HEIGHT} (the robot's highest throw), "
                              f"got {config.max_height}")
