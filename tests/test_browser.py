@@ -11,6 +11,7 @@ import shutil
 import time
 
 import pytest
+from playwright import sync_api  # a dependency (pyproject): missing is a failure, not a silent skip
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -32,7 +33,6 @@ def poll(check, timeout=45.0, every=0.25):
 
 
 def test_type_click_and_watch(live_studio, artifacts) -> None:
-    sync_api = pytest.importorskip("playwright.sync_api")
     # The juggler first (without the planner's compiled cache its set-up takes minutes).
     poll(lambda: live_studio.get("/api/live").json().get("simulating"), timeout=400, every=1.0)
     with sync_api.sync_playwright() as p:
