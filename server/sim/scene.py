@@ -12,18 +12,16 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from server.robot import scene_path
+from server.robot.scene import SceneParams
+
 SIDES = ("right", "left")
-BALL_RADIUS = 0.0375
+BALL_RADIUS = SceneParams().ball_radius  # the generator's number, so the two cannot drift apart
 
 
 def default_scene_path() -> Path:
     """`assets/juggler.xml` of the repository (the robot package owns the file)."""
-    try:  # the robot package may expose the path itself
-        from server.robot import scene_path  # type: ignore[attr-defined]
-
-        return Path(scene_path())
-    except (ImportError, AttributeError):
-        return Path(__file__).resolve().parents[2] / "assets" / "juggler.xml"
+    return Path(scene_path())
 
 
 def _contiguous(idx: np.ndarray) -> slice | np.ndarray:
