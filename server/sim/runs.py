@@ -25,12 +25,13 @@ from pathlib import Path
 from typing import Any
 
 from server.paths import results_dir
+from server.planner import PRESETS
 from server.siteswap.errors import SiteswapError
 from server.siteswap.notation import Siteswap
 from server.sim.schedule import EXCLUDED, MAX_HEIGHT, ThrowStream
 
 KINDS = ("pattern", "sequence", "between", "walk")
-PRESET_NAMES = ("full", "baseline", "no-rollout", "no-premature-contact")
+PRESET_NAMES = tuple(PRESETS)  # the planner's presets, not a copy that could miss a new one
 MAX_CATCHES = 1_000_000  # choice: ~67 h of simulated juggling (a catch a beat, 0.24 s); beyond it a typo, not a plan (REST caps lower)
 BEATS_EACH = 8  # choice: each pattern of a sequence is juggled for >= 8 beats before the next transition
 
