@@ -23,7 +23,7 @@ from server.robot.kinematics import HandKinematics
 from server.robot.scene import SIDES, SceneParams, write_scene
 from server.robot.switches import (AXIS_TOLERANCE_DEG, ROBOT_THROWS, solve_ik, takeoff_configuration, takeoff_pos,
                                    takeoff_velocity, touchdown_configuration)
-from server.siteswap.timing import Timing
+from server.siteswap.timing import GRAVITY, Timing, hand_of_beat
 
 
 def report(timing: Timing = Timing()) -> list[dict]:
@@ -37,7 +37,7 @@ def report(timing: Timing = Timing()) -> list[dict]:
             rows.append({
                 "side": side, "throw": a,
                 "v_takeoff": [round(float(c), 4) for c in v],
-                "apex_above_takeoff_m": round(float(v[2] ** 2 / (2 * 9.81)), 3),
+                "apex_above_takeoff_m": round(float(v[2] ** 2 / (2 * -GRAVITY[2])), 3),
                 "takeoff_q": [round(float(c), 4) for c in to.q],
                 "takeoff_margin_rad": round(to.limit_margin, 4),
                 "takeoff_axis_deg": round(to.axis_angle_deg, 3),
@@ -63,9 +63,9 @@ def flight_clearance(throws: tuple[int, ...], timing: Timing = Timing(), samples
         a = throws[k % n]
         if a == 0:
             continue
-        side = "right" if k % 2 == 0 else "left"
+        side = hand_of_beat(k)
         flights.append((timing.time_of_beat(k), timing.flight_time(a), takeoff_pos(side), takeoff_velocity(side, a, timing)))
-    g = np.array([0.0, 0.0, -9.81])
+    g = GRAVITY
     best = math.inf
     for i, (ta, fa, pa, va) in enumerate(flights):
         for tb, fb, pb, vb in flights[i + 1:]:

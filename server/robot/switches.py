@@ -19,9 +19,10 @@ from scipy.optimize import least_squares
 
 from server.robot.kinematics import HandKinematics, hand_kinematics
 from server.robot.model import check_side, load_mujoco
+from server.siteswap.combinations import VANILLA_ROBOT_THROWS
 from server.siteswap.timing import GRAVITY, Timing
 
-ROBOT_THROWS = (2, 3, 4, 5, 6, 7, 8, 9)
+ROBOT_THROWS = tuple(sorted(VANILLA_ROBOT_THROWS - {0}))  # throws with a flight: 2..9, from the siteswap core
 AXIS_TOLERANCE_DEG = 15.0   # funnel axis within this of the takeoff velocity (facts.md pitfalls)
 
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from server.siteswap.notation import Siteswap
 from server.siteswap.states import state_to_str
-from server.siteswap.timing import Timing, hand_of_beat
+from server.siteswap.timing import GRAVITY, Timing, hand_of_beat
 from server.sim.controller import ComputedTorque, discrete_reference
 from server.sim.scene import BALL_RADIUS, SIDES, Scene, load_scene
 from server.sim.schedule import MAX_HEIGHT, ThrowStream
@@ -262,7 +262,7 @@ class Juggler:
                     continue
                 p, v = self._ball_state(ball)
                 ts = np.arange(0.0, t_td - now + 1e-9, dt)
-                out[ball] = p + v * ts[:, None] + 0.5 * np.array([0, 0, -9.81]) * ts[:, None] ** 2
+                out[ball] = p + v * ts[:, None] + 0.5 * GRAVITY * ts[:, None] ** 2
             return out
 
     # ------------------------------------------------------------------ set-up

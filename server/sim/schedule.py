@@ -13,14 +13,15 @@ from collections.abc import Iterator
 
 import networkx as nx
 
+from server.siteswap.combinations import VANILLA_ROBOT_THROWS
 from server.siteswap.errors import SiteswapError
 from server.siteswap.graph import cached_state_graph
 from server.siteswap.notation import Siteswap
 from server.siteswap.states import ground_state, parse_state, state_to_str, throw_from
 from server.siteswap.transitions import random_throws, transition
 
-MAX_HEIGHT = 9  # the robot's highest throw (paper III-A)
-EXCLUDED = (1,)  # 1-throws are kinematically infeasible on the funnel hands (paper III-A)
+MAX_HEIGHT = max(VANILLA_ROBOT_THROWS)  # the robot's highest throw, 9 (paper III-A)
+EXCLUDED = tuple(a for a in range(MAX_HEIGHT + 1) if a not in VANILLA_ROBOT_THROWS)  # (1,): infeasible on funnels
 
 
 def _cycle(throws: tuple[int, ...], start: int) -> Iterator[int]:

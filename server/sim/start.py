@@ -15,8 +15,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from server.sim.scene import Scene
-
-GRAVITY = np.array([0.0, 0.0, -9.81])
+from server.siteswap.timing import GRAVITY
 # Start guesses for the takeoff IK: forearm up, funnel in front of the shoulder (the robot's
 # nominal configurations are close to these; several guesses guard against a bad local minimum).
 _GUESSES = (np.array([0.0, 1.8, 0.0, -0.5]), np.array([0.0, 1.2, 0.0, 0.6]), np.array([0.0, 1.5, 0.0, 0.0]))

@@ -25,13 +25,13 @@ import viser
 from server.siteswap.errors import SiteswapError
 from server.siteswap.notation import analyze
 from server.siteswap.states import parse_state, state_to_str, str_to_state, throw_from
+from server.siteswap.timing import Timing
 from server.viewer.graph_view import MAX_HEIGHT
 from server.viewer.patterns import validate_pattern
 from server.viewer.scene import ROOT, ModelScene
 from server.viewer.timelines import STEPS, constraint_rows, timeline_svg
 
-BEAT_S = 0.24
-CYCLE_S = 2 * BEAT_S
+CYCLE_S = Timing().t_cycle  # one hand's cycle, takeoff to takeoff (0.48 s): the core's timing
 SIM_CHUNK_S = 0.02
 RUNNING_START_CATCHES = 4
 """Catches of the ground pattern after a restart before the juggler turns into the chosen pattern."""
