@@ -14,8 +14,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from server.paths import results_dir  # noqa: E402
+from server.siteswap.combinations import VANILLA_ROBOT_THROWS  # noqa: E402
 
-THROWS = (0, 2, 3, 4, 5, 6, 7, 8, 9)
+THROWS = tuple(sorted(VANILLA_ROBOT_THROWS))  # 0, 2..9
 
 
 def load_results(directory: Path | None = None) -> list[dict]:
