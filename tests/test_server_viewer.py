@@ -14,7 +14,7 @@ import viser
 from server.viewer.graph_view import excitation, graph_layout
 from server.viewer.live import RateMeter
 from server.viewer.scene import ModelScene
-from server.viewer.timelines import timeline_svg
+from server.viewer.timelines import constraint_rows, timeline_svg
 
 MJCF = """
 <mujoco>
@@ -76,6 +76,19 @@ def test_timeline_marks_active_steps_by_margin() -> None:
     assert cells[0] == "#1e88e5" and cells[3] == "#e53935" and cells[4:] == ["#b0b0b0"] * 2
     assert "not enforced" in svg and 'stroke="#1565c0"' in svg  # the cursor
     assert "no plan yet" in timeline_svg("left hand", [])
+
+
+def test_constraint_rows_read_the_planner_records() -> None:
+    from types import SimpleNamespace
+
+    from server.planner.plan import ConstraintRecord
+
+    plan = SimpleNamespace(constraints=[ConstraintRecord("catch", "(2)", [12], [0.0], True, "m"),
+                                        ConstraintRecord("roll-out", "(12)", [12, 13], [0.3], False)])
+    rows = constraint_rows(plan)
+    assert [r["name"] for r in rows] == ["catch", "roll-out"]
+    assert rows[0] == {"name": "catch", "label": "(2)", "steps": [12], "margins": [0.0], "enforced": True, "units": "m"}
+    assert rows[1]["margins"][0] == 0.3 and np.isnan(rows[1]["margins"][1]) and rows[1]["enforced"] is False
 
 
 def test_rate_meter_counts_per_second() -> None:

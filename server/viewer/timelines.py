@@ -11,35 +11,19 @@ import html
 import math
 from typing import Any, Iterable
 
-STEPS = 24
+from server.planner.timing import N_STEPS as STEPS  # the planner's knots per cycle (24)
 
 
 def constraint_rows(plan: Any) -> list[dict[str, Any]]:
-    """Normalise `plan.constraints` records to dicts: name, label, steps, margins.
-
-    A record may be a dataclass/object with attributes or a dict/tuple (name, label, steps, margins).
-    """
+    """The plan's constraint records (`server.planner.ConstraintRecord`) as dicts for drawing;
+    margins are padded with NaN to one per active step."""
     rows = []
-    for rec in getattr(plan, "constraints", None) or []:
-        if isinstance(rec, dict):
-            get = rec.get
-        elif isinstance(rec, (tuple, list)):
-            keys = ("name", "label", "steps", "margins")
-            get = dict(zip(keys, rec)).get
-        else:
-            get = lambda k, d=None, r=rec: getattr(r, k, d)  # noqa: E731
-        steps = list(get("steps", None) or get("active_steps", None) or get("active", None) or [])
-        margins = list(get("margins", None) or get("margin", None) or [])
-        rows.append(
-            {
-                "name": str(get("name", "?")),
-                "label": str(get("label", None) or get("equation", None) or ""),
-                "steps": [int(s) for s in steps],
-                "margins": [float(m) for m in margins] + [math.nan] * (len(steps) - len(margins)),
-                "enforced": bool(get("enforced", True)),
-                "units": str(get("units", "") or ""),
-            }
-        )
+    for rec in plan.constraints:
+        steps = [int(s) for s in rec.steps]
+        margins = [float(m) for m in rec.margins]
+        rows.append({"name": rec.name, "label": rec.label, "steps": steps,
+                     "margins": margins + [math.nan] * (len(steps) - len(margins)),
+                     "enforced": bool(rec.enforced), "units": rec.units})
     return rows
 
 
