@@ -1,5 +1,7 @@
 """A stand-in planner that never throws: each cycle glides to a fixed pose and stops there.
 
+Only the tests use it, so it lives in tests/ (it was server/sim/fallback.py).
+
 Why it exists: it drives the arms with a smooth, exactly known reference, which is what the
 controller test needs, and it is the deliberate non-catch of the drop-detection test (the
 balls fly, the hands do not go to meet them).
@@ -11,7 +13,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-T_CYCLE = 0.48
+from server.siteswap.timing import Timing
+
+T_CYCLE = Timing().t_cycle
 
 
 @dataclass

@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from server.sim.fallback import GlidePlanner
+from glide_planner import GlidePlanner  # tests/ is on sys.path (rootdir conftest)
 from server.sim.juggler import Juggler
 from server.sim.runs import RunConfig, execute_run
 
