@@ -11,21 +11,29 @@ import os
 from pathlib import Path
 
 
+class StudioPathError(OSError):
+    """The home or cache folder cannot be made: the message names the folder and the variable to set."""
+
+
+def _folder(path: Path, variable: str) -> Path:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise StudioPathError(f"cannot use {path} ({exc.strerror}); set {variable} to a writable folder") from None
+    return path
+
+
 def studio_home() -> Path:
-    home = Path(os.environ.get("JUGGLING_STUDIO_HOME", Path.home() / ".juggling-studio"))
-    home.mkdir(parents=True, exist_ok=True)
-    return home
+    return _folder(Path(os.environ.get("JUGGLING_STUDIO_HOME", Path.home() / ".juggling-studio")),
+                   "JUGGLING_STUDIO_HOME")
 
 
 def cache_dir() -> Path:
     """Compiled CasADi functions and solution libraries (safe to delete)."""
-    path = Path(os.environ.get("JUGGLING_STUDIO_CACHE", Path.home() / ".cache" / "juggling-studio"))
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+    return _folder(Path(os.environ.get("JUGGLING_STUDIO_CACHE", Path.home() / ".cache" / "juggling-studio")),
+                   "JUGGLING_STUDIO_CACHE")
 
 
 def results_dir() -> Path:
     """Run results (JSON, written atomically) and the runs database."""
-    path = studio_home() / "results"
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+    return _folder(studio_home() / "results", "JUGGLING_STUDIO_HOME")

@@ -38,7 +38,22 @@ def test_refusals_name_the_reason(tmp_path, args, words) -> None:
     for w in words:
         assert w in out.stderr, out.stderr
     assert "Traceback" not in out.stderr
-    assert not list((tmp_path / "results").glob("*.json")) if (tmp_path / "results").exists() else True
+    assert not list(tmp_path.glob("results/*.json"))  # nothing was written for a refused run
+
+
+@pytest.mark.parametrize("args", [["run", "3", "--catches", "2", "--no-progress"], ["plots"],
+                                  ["serve", "--port", "0", "--no-live"]])
+def test_an_unusable_home_is_named(tmp_path, args) -> None:
+    (tmp_path / "file").write_text("")
+    out = _cli(*args, env_home=str(tmp_path / "file" / "home"))  # a folder under a file cannot be made
+    assert out.returncode == 2, out
+    assert "JUGGLING_STUDIO_HOME" in out.stderr and "Traceback" not in out.stderr, out.stderr
+
+
+def test_plots_without_results_say_how_to_get_them(tmp_path) -> None:
+    out = _cli("plots", env_home=str(tmp_path))
+    assert out.returncode == 2 and "no run results" in out.stderr and "Traceback" not in out.stderr, out
+    assert not list(tmp_path.glob("results/plots/*.png"))
 
 
 def test_more_balls_than_the_scene_is_refused() -> None:

@@ -13,6 +13,8 @@ import os
 import sys
 from typing import Sequence
 
+from server.paths import StudioPathError
+
 COMMAND_MODULES = (
     "server.cli.siteswap_commands",
     "server.cli.planner_commands",
@@ -47,7 +49,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except UsageError as exc:
+    except (UsageError, StudioPathError) as exc:
         print(f"juggling-studio {args.command}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

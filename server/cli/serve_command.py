@@ -48,6 +48,10 @@ def _serve(args: argparse.Namespace) -> int:
         except SiteswapError as exc:
             raise UsageError(f"--pattern: {exc}") from None
 
+    from server.paths import cache_dir, results_dir
+
+    results_dir(), cache_dir()  # an unwritable home is exit 2 with its fix here, not a failed startup
+
     # Bind first, so a busy port is a clear error (not a traceback) and --port 0 can report its port.
     family = socket.AF_INET6 if ":" in args.host else socket.AF_INET
     sock = socket.socket(family, socket.SOCK_STREAM)

@@ -137,8 +137,11 @@ def _campaign(args: argparse.Namespace) -> int:
 
 
 def _plots(args: argparse.Namespace) -> int:
-    from server.evaluation.plots import make_plots
+    from server.evaluation.plots import load_results, make_plots
+    from server.paths import results_dir
 
+    if not load_results():
+        raise UsageError(f"no run results in {results_dir()}: run `juggling-studio run 423` or a campaign first")
     for path in make_plots():
         print(path)
     return 0
