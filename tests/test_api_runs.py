@@ -41,6 +41,9 @@ def test_bad_input_gets_422_with_the_explanation(start_studio) -> None:
         assert words in r.json()["detail"], (body, r.json())
     assert studio.post("/api/runs", content=b"{not json", headers={"content-type": "application/json"}).status_code == 422
     assert studio.get("/api/runs/nosuchrun").status_code == 404
+    r = studio.get("/api/runs", params={"status": "finished"})
+    assert r.status_code == 422 and "unknown status" in r.json()["detail"], r.text
+    assert studio.get("/api/runs", params={"status": "done"}).status_code == 200
     assert studio.delete("/api/runs/nosuchrun").status_code == 404
     assert studio.get("/api/runs").json()["runs"] == []  # nothing bad was stored
 

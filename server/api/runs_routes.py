@@ -7,7 +7,10 @@ from typing import Any, Literal
 from fastapi import APIRouter, HTTPException, Request
 from pydantic import BaseModel, ConfigDict, Field
 
+from server.api.runs import CANCELLED, DONE, FAILED, QUEUED, RUNNING
 from server.viewer.graph_view import MAX_HEIGHT
+
+STATUSES = (QUEUED, RUNNING, DONE, FAILED, CANCELLED)
 
 router = APIRouter(prefix="/api/runs", tags=["runs"])
 
@@ -59,6 +62,8 @@ def submit_run(body: RunRequest, request: Request) -> dict[str, Any]:
 
 @router.get("")
 def list_runs(request: Request, status: str | None = None, limit: int = 100) -> dict[str, Any]:
+    if status is not None and status not in STATUSES:  # a typo would list nothing and look like an empty queue
+        raise HTTPException(422, f"unknown status {status!r}: use one of {', '.join(STATUSES)}")
     store = request.app.state.runs
     return {"runs": store.list(status, max(1, min(limit, 1000))), "counts": store.counts(),
             "workers": request.app.state.pool.workers, "active": request.app.state.pool.active}
