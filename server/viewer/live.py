@@ -253,10 +253,9 @@ class LiveView:
 
     def _draw_arcs(self) -> None:
         """Planned flight arcs, redrawn only when the juggler's plan for them changes."""
-        if self.juggler is None or not hasattr(self.juggler, "ball_arcs"):
+        if self.juggler is None:
             return
-        arcs = self.juggler.ball_arcs()
-        items = list(arcs.items()) if isinstance(arcs, dict) else list(enumerate(arcs))
+        items = list(self.juggler.ball_arcs().items())
         key = tuple((k, len(v), tuple(np.round(np.asarray(v)[-1], 3))) for k, v in items if len(v))
         if key == self._arc_key:
             return
@@ -574,7 +573,7 @@ class LiveView:
         self.gui_play.label = "Pause" if self.playing else "Play"
         if abs(self.gui_speed.value - self.speed) > 1e-9:  # set over REST: show it on the slider
             self.gui_speed.value = min(max(self.speed, self.gui_speed.min), self.gui_speed.max)
-        plans = getattr(self.juggler, "current_plans", None) or {}
+        plans = self.juggler.current_plans if self.juggler is not None else {}
         for side, handle in self.gui_timelines.items():
             plan = plans.get(side)
             rows = constraint_rows(plan) if plan is not None else []
@@ -600,7 +599,7 @@ class LiveView:
 
     def _make_status(self) -> dict[str, Any]:
         catches, drops = self._counts()
-        upcoming = getattr(self.juggler, "upcoming_throws", None) if self.juggler is not None else None
+        upcoming = self.juggler.upcoming_throws if self.juggler is not None else None
         path = self._transition_path
         return {
             "pattern": self.pattern,
