@@ -188,17 +188,6 @@ class RunStore:
             return cur.rowcount
 
 
-def _jsonable(result: Any) -> Any:
-    """RunResult is JSON-serializable by contract; accept a dataclass or an object with to_dict()."""
-    if hasattr(result, "to_dict"):
-        return result.to_dict()
-    import dataclasses
-
-    if dataclasses.is_dataclass(result):
-        return dataclasses.asdict(result)
-    return result
-
-
 def worker_main(db: str, run_id: str, home: str | None) -> None:
     """Entry point of one worker process: execute one run and store how it ended."""
     if home:
@@ -214,9 +203,8 @@ def worker_main(db: str, run_id: str, home: str | None) -> None:
     last_check = [0.0, False]
     parent = os.getppid()
 
-    def progress(*args: Any, **kwargs: Any) -> None:
-        fraction, message = _progress_args(args, kwargs)
-        store.progress(run_id, fraction, message)
+    def progress(done: int, total: int) -> None:  # execute_run's callback: catches so far, target
+        store.progress(run_id, done / total if total else 0.0, f"{done}/{total}")
 
     def should_stop() -> bool:
         if os.getppid() != parent:  # the studio died: stop; its next start re-queues this run
@@ -231,27 +219,10 @@ def worker_main(db: str, run_id: str, home: str | None) -> None:
         from server.sim.runs import RunConfig, execute_run
 
         # execute_run also writes the result file (atomically) under results_dir().
-        result = _jsonable(execute_run(RunConfig.from_dict(run["config"]), progress, should_stop))
+        result = execute_run(RunConfig.from_dict(run["config"]), progress, should_stop).to_dict()
         store.finish(run_id, CANCELLED if should_stop() else DONE, result)
     except Exception as exc:  # noqa: BLE001 - the run failed; the studio keeps going and says why
         store.finish(run_id, CANCELLED if should_stop() else FAILED, error=f"{type(exc).__name__}: {exc}")
-
-
-def _progress_args(args: tuple, kwargs: dict) -> tuple[float, str]:
-    """Accept progress(fraction), progress(done, total), progress(fraction, message), or a dict."""
-    if len(args) == 1 and isinstance(args[0], dict):
-        kwargs, args = dict(args[0]), ()
-    if "fraction" in kwargs:
-        return float(kwargs["fraction"]), str(kwargs.get("message", ""))
-    if "done" in kwargs and "total" in kwargs:
-        done, total = kwargs["done"], kwargs["total"]
-        return (done / total if total else 0.0), f"{done}/{total} {kwargs.get('message', '')}".strip()
-    if len(args) >= 2 and all(isinstance(a, (int, float)) for a in args[:2]):
-        done, total = args[0], args[1]
-        return (done / total if total else 0.0), f"{done}/{total}"
-    if args and isinstance(args[0], (int, float)):
-        return float(args[0]), str(args[1]) if len(args) > 1 else ""
-    return 0.0, " ".join(str(a) for a in args)
 
 
 class RunPool:
