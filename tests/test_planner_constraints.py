@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from server.planner import PRESETS, CycleRequest, constraint_names
-from server.planner.constraints import BY_NAME, TOUCHDOWN_AXIS_DEG
+from server.planner.constraints import BY_NAME, D_CONTACT, TOUCHDOWN_AXIS_DEG, CycleContext, contact_distance
 from server.planner.scenarios import ball_arcs, scenarios
-from server.planner.timing import K_TD, KNOT_TIMES, TOUCHDOWN_AXIS_KNOTS
+from server.planner.timing import K_TD, KNOT_TIMES, PRE_TOUCHDOWN_KNOTS, TOUCHDOWN_AXIS_KNOTS
 from test_planner_core import hands, planner, request  # noqa: F401 - shared module fixtures
 
 pytestmark = pytest.mark.slow
@@ -64,6 +64,16 @@ def test_enforced_angle_holds_and_switching_it_off_gives_the_off_axis_optimum(pl
     rec_off = next(r for r in off.constraints if r.name == "touchdown-axis")
     assert not rec_off.enforced and min(rec_off.margins) < 0.0   # reported, and violated
     assert off.cost < plan.cost   # the constraint costs effort: it is what bends the plan
+
+
+def test_caught_ball_schedule_hands_over_to_the_approach_constraints() -> None:
+    """(9) for the ball being caught shrinks towards the touchdown and is off in (8)/(7')'s window."""
+    ctx = CycleContext(3, 9, 9, np.zeros(3), np.zeros(3), np.array([True] + [False] * 4),
+                       np.zeros(5, bool), np.zeros(4), np.zeros(4), touchdown_speed=9.4)
+    d = [contact_distance(ctx, 0, KNOT_TIMES[k]) for k in range(1, K_TD)]
+    assert d[0] == D_CONTACT and all(a >= b for a, b in zip(d, d[1:]))
+    assert all(contact_distance(ctx, 0, KNOT_TIMES[k]) == 0.0 for k in PRE_TOUCHDOWN_KNOTS)
+    assert contact_distance(ctx, 0, KNOT_TIMES[PRE_TOUCHDOWN_KNOTS[0] - 1]) > 0.05
 
 
 def test_empty_hand_has_no_approach(planner, hands) -> None:

@@ -31,11 +31,6 @@ from server.planner.timing import (
 INF = np.inf
 N_BALL_SLOTS = 5            # slot 0: the incoming ball; 1..4: the nearest other balls in flight
 ALPHA = math.radians(20.0)  # funnel slope angle (paper III-A)
-# Extra angle kept in (12), angle(e_h, g - x_dd) >= 90 deg + alpha + margin. (12) is quasi-static; the
-# funnel swings at up to ~10 rad/s through a high throw (a 4-DoF arm cannot hold the axis while the
-# hand speeds up), and a ball pushed against the walls then rolls up them (9 mm measured before a 9's
-# release). Pressing it towards the floor, not the walls: 9 went from 1 to 19 catches, 97 from 3 to 9.
-ROLLOUT_MARGIN = math.radians(20.0)
 ROLLOUT_EPS = 1e-2          # (m/s^2)^2: smoothed |g - x_dd|, defined where x_dd = g (facts.md)
 TAKEOFF_AXIS_DEG = 15.0     # funnel axis within this of the takeoff velocity
 # Approach axis (7'): the ball's velocity relative to the hand within this of -e_h before touchdown.
@@ -217,11 +212,11 @@ def _horizontal(s: KnotSymbols) -> ca.SX:
 
 
 def _rollout(s: KnotSymbols) -> ca.SX:
-    """e_h . w + sin(alpha + margin) |w| <= 0 with w = g - x_dd, i.e. angle(e_h, w) >= 90 deg + alpha
-    + margin, written without dividing by |w| (better conditioned where the hand falls at nearly g)
-    and with a smoothed norm (differentiable at w = 0, where it demands a little pull into the funnel)."""
+    """e_h . w + sin(alpha) |w| <= 0 with w = g - x_dd, i.e. angle(e_h, w) >= 90 deg + alpha, written
+    without dividing by |w| (better conditioned where the hand falls at nearly g) and with a smoothed
+    norm (differentiable at w = 0, where it demands a little pull into the funnel)."""
     w = ca.DM(GRAVITY) - s.xdd
-    return ca.dot(s.e, w) + math.sin(ALPHA + ROLLOUT_MARGIN) * ca.sqrt(ca.dot(w, w) + ROLLOUT_EPS)
+    return ca.dot(s.e, w) + math.sin(ALPHA) * ca.sqrt(ca.dot(w, w) + ROLLOUT_EPS)
 
 
 # ---- bounds ----------------------------------------------------------------------------------------
@@ -270,6 +265,11 @@ def contact_distance(c: CycleContext, slot: int, t: float) -> float:
     """The schedule d(t) of (9) for one ball slot (0 = the ball caught at touchdown)."""
     d = D_CONTACT
     if slot == 0:
+        if t >= KNOT_TIMES[PRE_TOUCHDOWN_KNOTS[0]] - 1e-9:
+            # from the pre-touchdown window on, the approach is (7') and (8)'s business: a (9) bound
+            # there held the hand back from a falling 9-ball (0.094 m at 20 ms before the touchdown)
+            # and pushed it off the approach axis (9 and 97 dropped at the rim after 19 and 9 catches)
+            return 0.0
         d = min(d, APPROACH_FRACTION * c.touchdown_speed * max(T_TD - t, 0.0))
     if c.slot_in_hand[slot]:
         d = min(d, D_IN_HAND, J_DEPART * t**3 / 6.0)
