@@ -78,7 +78,7 @@ def test_timeline_marks_active_steps_by_margin() -> None:
     assert "no plan yet" in timeline_svg("left hand", [])
 
 
-def test_constraint_rows_read_the_planner_records() -> None:
+def test_constraint_rows_read_the_cycle_records() -> None:
     from types import SimpleNamespace
 
     from server.planner.plan import ConstraintRecord

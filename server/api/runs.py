@@ -12,6 +12,7 @@ import json
 import multiprocessing
 import os
 import sqlite3
+import sys
 import threading
 import time
 import uuid
@@ -285,7 +286,7 @@ class RunPool:
                     proc.start()
                     self._active[run["id"]] = proc
             except sqlite3.Error as exc:  # a locked or busy database: try again next tick
-                print(f"run pool: database busy ({exc}); retrying", flush=True)
+                print(f"run pool: database busy ({exc}); retrying", file=sys.stderr, flush=True)
             self._wake.wait(self.poll_s)
             self._wake.clear()
 
