@@ -13,6 +13,7 @@ Floor hits are checked every few steps; everything else is judged at takeoffs by
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections import Counter, defaultdict
@@ -23,6 +24,7 @@ from typing import Any, Protocol
 import mujoco
 import numpy as np
 
+from server.robot.scene import SceneParams
 from server.siteswap.notation import Siteswap
 from server.siteswap.states import state_to_str
 from server.siteswap.timing import GRAVITY, Timing, hand_of_beat
@@ -34,9 +36,10 @@ from server.sim.start import ArmKinematics, ballistic
 IN_HAND = 0.02  # m: ball centre within this of the hand site = resting in the funnel
 WRONG_HAND = 0.03
 FLOOR_Z = BALL_RADIUS + 0.01
-# A ball whose centre came this close to the site touched the funnel (rim edge ~56 mm from the
-# site: 50 mm radius, ~25 mm above a resting ball's centre; plus the ball radius).
-RIM_REACH = 0.056 + BALL_RADIUS
+# A ball whose centre came this close to the site touched the funnel: the rim edge's distance from
+# the site (50 mm radius, ~25 mm above a resting ball's centre: 55.8 mm) plus the ball radius.
+_P = SceneParams()
+RIM_REACH = math.hypot(_P.funnel_diameter / 2, _P.rim_axial - _P.ball_centre_axial) + BALL_RADIUS
 FLIGHT_GUARD = 0.04  # s after takeoff before a contact counts as mid-flight (the ball is leaving)
 APPROACH_GUARD = 0.06  # s before touchdown from which a contact is the catch's (rim) business
 CHECK_EVERY = 20  # steps between floor / in-hand checks (cheap: vectorized over the balls)
