@@ -336,7 +336,7 @@ CONSTRAINTS: tuple[Constraint, ...] = (
     Constraint("takeoff-axis", "(4')", (K_TO,), 1, _axis_bounds, lambda s: ca.dot(s.e, s.takeoff_dir),
                margin=_margin_default, window="at the takeoff: cos(e_h, v_TO) >= cos 15 deg", units="1"),
     Constraint("post-takeoff", "(6)", POST_TAKEOFF_KNOTS, 3, _post_takeoff_bounds, _post_takeoff,
-               window="2 steps after the takeoff just done (0.04 s), if a ball was released",
+               window="3 steps after the takeoff just done (0.06 s), if a ball was released",
                units="m/s^2"),
     Constraint("pre-touchdown", "(8)", PRE_TOUCHDOWN_KNOTS, 3, _pre_touchdown_bounds, _pre_touchdown,
                window="2 steps before the touchdown (0.04 s)", units="m^2/s^2"),

@@ -15,9 +15,12 @@ K_TO = N_STEPS           # the next takeoff closes the cycle
 KNOT_TIMES = np.arange(N_STEPS + 1) * H
 GRAVITY = np.array([0.0, 0.0, -9.81])
 
-# Activation windows, in knots (paper Fig. 3). The collinearity windows are 2 steps each, as in the
-# group's earlier cascade planner (facts.md).
-POST_TAKEOFF_KNOTS = (1, 2)                       # (t_TO, t_TO + 0.04]
+# Activation windows, in knots (paper Fig. 3). The pre-touchdown window is 2 steps, as in the group's
+# earlier cascade planner (facts.md). The post-takeoff window is 3 steps (choice, measured): with 2 the
+# hand was free to swerve sideways from t = 0.04 s with the released ball still 40-50 mm up the funnel
+# axis, and in a random walk the rim knocked a 5-ball 65 ms after its takeoff (it landed 1.74 m off:
+# seed 1, beat 22); with 4 steps the 9 cascade dropped after 38 catches (docs/planner.md).
+POST_TAKEOFF_KNOTS = (1, 2, 3)                    # (t_TO, t_TO + 0.06]
 PRE_TOUCHDOWN_KNOTS = (K_TD - 2, K_TD - 1)        # [t_TD - 0.04, t_TD)
 # The approach-axis form of (7) adds the touchdown knot itself: the relative velocity is continuous, so
 # a condition on [t_TD - 0.04, t_TD) holds at t_TD too, and t_TD is where the ball meets the rim.
