@@ -158,6 +158,10 @@ class Constraint:
     window: str = ""              # the window in words, for docs and the browser
     units: str = ""
     extra: dict = field(default_factory=dict)
+    # also enforced half-way through each step between two knots of the window: the hand's acceleration
+    # is not linear between knots (velocity-product terms at ~14 rad/s), and a knot-only (12) was met
+    # at every knot and broken by up to 60 m/s^2 between them (a walk's 9 lifted off and bounced out)
+    midpoints: bool = False
 
 
 def _xy_cross(a: ca.SX, b: ca.SX) -> ca.SX:
@@ -350,7 +354,8 @@ CONSTRAINTS: tuple[Constraint, ...] = (
     Constraint("incoming3-horizontal", "(11)", VACANT_KNOTS, 1, _horizontal_bounds, _horizontal,
                margin=_margin_distance, window="vacant time, incoming 3-balls", units="m"),
     Constraint("roll-out", "(12)", DWELL_KNOTS, 1, _rollout_bounds, _rollout,
-               window="dwell time [t_TD, t_TO), while a ball is held", units="m/s^2"),
+               window="dwell time [t_TD, t_TO), while a ball is held (at the knots and half-way between)",
+               units="m/s^2", midpoints=True),
     Constraint("joint-position", "limits", ALL_KNOTS, 4, _joint_pos_bounds, kind="x", block="q",
                window="every knot", units="rad"),
     Constraint("joint-velocity", "limits", ALL_KNOTS, 4, _joint_vel_bounds, kind="x", block="qd",

@@ -45,6 +45,7 @@ class RowBlock:
     constraint: Constraint
     k: int
     start: int
+    mid: bool = False   # at the midpoint of step (k, k + 1), not at knot k
 
 
 def step_cost(a: ca.SX, b: ca.SX) -> ca.SX:
@@ -82,6 +83,21 @@ class Problem:
         dev = (z[N_STEPS] - p[P_NOMINAL:P_NOMINAL + NZ]) / ca.DM(TAKEOFF_POSTURE_SCALE)
         cost = cost + TAKEOFF_POSTURE_WEIGHT * ca.dot(dev, dev)
 
+        mids: dict[int, KnotSymbols] = {}
+
+        def midpoint(k: int) -> KnotSymbols:
+            """The exact state half a step after knot k (cubic q under the step's constant jerk)."""
+            if k not in mids:
+                a, b, h = knots[k], knots[k + 1], H / 2
+                jerk = (b.qdd - a.qdd) / H
+                q = a.q + h * a.qd + h**2 / 2 * a.qdd + h**3 / 6 * jerk
+                qd = a.qd + h * a.qdd + h**2 / 2 * jerk
+                qdd = (a.qdd + b.qdd) / 2
+                out = kin(q=q, qd=qd, qdd=qdd)
+                mids[k] = KnotSymbols(k, float(KNOT_TIMES[k]) + h, q, qd, qdd, out["x"], out["xd"], out["xdd"],
+                                      out["e_h"], balls, takeoff_dir)
+            return mids[k]
+
         rows, self.blocks, self.xblocks = [], [], []
         n = N_DYN
         for c in CONSTRAINTS:
@@ -89,11 +105,15 @@ class Problem:
                 if c.kind == "x":
                     self.xblocks.append(RowBlock(c, k, NZ * (k - 1) + BLOCKS[c.block].start))
                     continue
-                r = c.residual(knots[k])
-                assert r.shape == (c.dim, 1), (c.name, r.shape)
-                rows.append(r)
-                self.blocks.append(RowBlock(c, k, n))
-                n += c.dim
+                points = [(knots[k], False)]
+                if c.midpoints and k + 1 in c.knots:
+                    points.append((midpoint(k), True))
+                for sym, mid in points:
+                    r = c.residual(sym)
+                    assert r.shape == (c.dim, 1), (c.name, r.shape)
+                    rows.append(r)
+                    self.blocks.append(RowBlock(c, k, n, mid))
+                    n += c.dim
         self.ng = n
         self.w, self.p = w, p
         self.f = cost

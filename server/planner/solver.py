@@ -277,6 +277,8 @@ class Planner:
         for blocks, values in ((self.problem.blocks, g), (self.problem.xblocks, w)):
             for b in blocks:
                 c = b.constraint
+                if getattr(b, "mid", False):   # the timelines are per knot; midpoint rows are enforced only
+                    continue
                 bb = c.bounds(ctx, b.k)
                 if bb is None:
                     continue
