@@ -31,6 +31,8 @@ from server.planner.timing import (
 INF = np.inf
 N_BALL_SLOTS = 5            # slot 0: the incoming ball; 1..4: the nearest other balls in flight
 ALPHA = math.radians(20.0)  # funnel slope angle (paper III-A)
+ROLLOUT_MARGIN = 1.0        # m/s^2 of pull into the funnel kept beyond the edge of (12): a 2 caught at
+                            # zero relative speed, held exactly at the edge, drifted out (walk seed 3)
 ROLLOUT_EPS = 1e-2          # (m/s^2)^2: smoothed |g - x_dd|, defined where x_dd = g (facts.md)
 TAKEOFF_AXIS_DEG = 15.0     # funnel axis within this of the takeoff velocity
 # Approach axis (7'): the ball's velocity relative to the hand within this of -e_h before touchdown.
@@ -315,7 +317,7 @@ def _horizontal_bounds(c: CycleContext, k: int) -> Bounds | None:
 def _rollout_bounds(c: CycleContext, k: int) -> Bounds | None:
     if not c.catches:
         return None
-    return np.array([-INF]), np.array([0.0])
+    return np.array([-INF]), np.array([-ROLLOUT_MARGIN])
 
 
 def _joint_pos_bounds(c: CycleContext, k: int) -> Bounds | None:
