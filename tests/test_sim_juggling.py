@@ -140,6 +140,30 @@ class _BrokenPlanner:
         return GlidePlanner(self.side).plan(request)
 
 
+class _UnconvergedPlanner:
+    """Returns a finite trajectory that says it did not converge, for the right hand."""
+
+    def __init__(self, side: str) -> None:
+        self.side = side
+
+    def plan(self, request):
+        plan = GlidePlanner(self.side).plan(request)
+        if request.side == "right":
+            plan.success = False
+            plan.status = "Maximum_Iterations_Exceeded"
+        return plan
+
+
+def test_an_unconverged_plan_is_not_executed() -> None:
+    j = Juggler(planner_factory=_UnconvergedPlanner)
+    j.start("3")
+    j.advance(1.0)
+    assert len(j.drops) == 1
+    reason = j.drops[0].reason
+    assert "planning failed" in reason and "Maximum_Iterations_Exceeded" in reason and "(3, 3, 3)" in reason
+    assert j.time == 0.0  # the right hand's first takeoff: its plan was refused, nothing moved
+
+
 def test_a_planning_failure_ends_the_run_with_its_reason() -> None:
     j = Juggler(planner_factory=_BrokenPlanner)
     j.start("3")

@@ -73,6 +73,12 @@ class SceneParams:
     contact_stiffness: float = 1.0e5
     contact_damping: float = 1.0e3
     friction: float = 0.8
+    # Ball-funnel rolling resistance (m): a ball rolls freely in a condim-3 funnel, and one circling in
+    # the seat at ~0.2 m/s (driven by the dwell's lateral swings) left a 2-throw with a launch error of
+    # ~0.1 m/s (a 2 then met the rim: walk seed 1). 5 mm (c_rr = 0.13 for a 37.5 mm ball) is a soft ball
+    # (silicone, beanbag) on a lined funnel; it needs condim 6 on the funnel (docs/robot.md).
+    funnel_roll_friction: float = 0.005
+    funnel_torsion_friction: float = 0.005
     arm_ball_contacts: bool = True
     ball_ball_contacts: bool = False
     sleep: bool = True                 # MuJoCo island sleeping: parked balls drop out of the step
@@ -175,7 +181,8 @@ def _funnel_geoms(p: SceneParams, side: str, ind: str) -> list[str]:
     """Bottom plate + a ring of thin wall boxes whose inner faces lie on the cone."""
     r, apex = funnel_frame(p)
     a = p.funnel_alpha
-    contact = f'contype="{ROBOT_TYPE}" conaffinity="{ROBOT_AFFINITY}" condim="3" friction="{_f(p.friction)} 0.005 0.0001"'
+    contact = (f'contype="{ROBOT_TYPE}" conaffinity="{ROBOT_AFFINITY}" condim="6" '
+               f'friction="{_f(p.friction)} {_f(p.funnel_torsion_friction)} {_f(p.funnel_roll_friction)}"')
     out = []
     plate_half = 0.0025
     # bottom plate: the resting ball's only contact (cheap: 1 contact per resting ball)

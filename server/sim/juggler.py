@@ -42,6 +42,7 @@ _P = SceneParams()
 RIM_REACH = math.hypot(_P.funnel_diameter / 2, _P.rim_axial - _P.ball_centre_axial) + BALL_RADIUS
 FLIGHT_GUARD = 0.04  # s after takeoff before a contact counts as mid-flight (the ball is leaving)
 APPROACH_GUARD = 0.06  # s before touchdown from which a contact is the catch's (rim) business
+LAUNCH_CLEARANCE = 0.15  # m from both hand sites for a flight to count as free (launch errors)
 CHECK_EVERY = 20  # steps between floor / in-hand checks (cheap: vectorized over the balls)
 TIMING = Timing()
 _DIVERGED = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL)
@@ -466,6 +467,7 @@ class Juggler:
             self.due[k + a] = ball
             self.flights[ball] = Flight(ball, a, k, k + a)
             self._events.append(SimEvent("throw", now, k, side, ball, a))
+        self._measure_launches(k, now)
         # commit the throw two beats ahead: the hand plans for it now
         if k + 2 not in self.throws:  # (the start commits beats 0..2 at once)
             self.throws[k + 2] = self.stream.next_throw()  # type: ignore[union-attr]
@@ -494,11 +496,33 @@ class Juggler:
         try:
             plan = self._plan(side, q0, qd0, qdd0, prev=a, nxt=nxt, incoming=incoming, inc_throw=inc_throw,
                               others=others)
+            if not plan.success:
+                # an unconverged plan is no plan: executed, one had 2000 m/s^2 swings and sent the hand
+                # half a metre off its catch (walk seed 1, a (2, 2, 8) cycle)
+                raise RuntimeError(f"{getattr(plan, 'status', 'no solution')} for the cycle ({a}, "
+                                   f"{inc_throw or 0}, {nxt}), largest violation "
+                                   f"{getattr(plan, 'max_violation', float('nan')):.2g}")
             self._set_reference(side, plan, start_step=self.step, q_before=None)
         except Exception as exc:  # noqa: BLE001 - a run ends with a result that says why, never a traceback
             self._fail(culprit, side, f"planning failed: {type(exc).__name__}: {exc}")
             return
         self.beat += 1
+
+    def _measure_launches(self, k: int, now: float) -> None:
+        """Each ball thrown one beat ago, now in free flight: its launch velocity (the flight traced back
+        to the takeoff) against the nominal v_TO (eq. 1), per throw height. Why: the contact release
+        adds an error the planner does not model (~0.13 m/s for a 9, which then lands 25 cm off; the
+        paper's Fig. 7 sees the same growth with height); this separates it from the flight itself."""
+        for b in self.active:
+            fl = self.flights[b]
+            if fl.thrown != k - 1 or fl.thrown < 0 or fl.throw < 3 or fl.hit is not None:
+                continue
+            p, v = self._ball_state(b)
+            if min(float(np.linalg.norm(p - self._site(s))) for s in SIDES) < LAUNCH_CLEARANCE:
+                continue   # touching or about to touch a hand: not a free flight
+            v_launch = v - GRAVITY * (now - TIMING.time_of_beat(fl.thrown))
+            _, v_nominal = self._takeoff(fl.thrown, fl.throw)
+            self.stats.launch(fl.throw, float(np.linalg.norm(v_launch - v_nominal)))
 
     @staticmethod
     def _touchdown_time(fl: Flight) -> float:
@@ -577,6 +601,9 @@ class Juggler:
     def _check_balls_now(self) -> None:
         d, sc = self.data, self.scene
         now = self.time
+        # after mj_step the body and site poses are those of the step's start (mj_step1 computed them
+        # before the integration): at 9 m/s the hand site lagged its ball by 9 mm. Recompute (~5 us).
+        mujoco.mj_kinematics(self.model, d)
         # MuJoCo resets the state by itself when it diverges: that must end the run, loudly
         if any(d.warning[w].number for w in _DIVERGED):
             self._fail(None, "right", "the physics diverged (MuJoCo reset the state)")
@@ -617,6 +644,7 @@ class RunStats:
     touchdown_mm: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
     catches_by_throw: Counter = field(default_factory=Counter)
     catch_mm: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
+    launch_mm_s: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
 
     def plan(self, plan: PlanLike) -> None:
         self.plan_ms.append(float(plan.solve_ms))
@@ -634,6 +662,9 @@ class RunStats:
     def catch_offset(self, throw: int, dist_m: float) -> None:
         self.catch_mm[throw].append(1000.0 * dist_m)
 
+    def launch(self, throw: int, err_ms: float) -> None:
+        self.launch_mm_s[throw].append(1000.0 * err_ms)
+
     def summary(self) -> dict:
         ms = np.asarray(self.plan_ms) if self.plan_ms else np.zeros(1)
         return {
@@ -647,6 +678,9 @@ class RunStats:
             "catches_by_throw": {str(a): c for a, c in sorted(self.catches_by_throw.items())},
             "catch_offset_mm": {str(a): {"count": len(v), "mean": float(np.mean(v)), "max": float(np.max(v))}
                                 for a, v in sorted(self.catch_mm.items())},
+            # |launch velocity - nominal v_TO| per throw height (mm/s), measured one beat after the takeoff
+            "launch_error_mm_s": {str(a): {"count": len(v), "mean": float(np.mean(v)), "max": float(np.max(v))}
+                                  for a, v in sorted(self.launch_mm_s.items())},
         }
 
 
