@@ -34,6 +34,22 @@ def test_three_ball_cascade_juggles_20_catches_under_full() -> None:
     assert j.controller.max_error < 0.01  # rad, through the impacts of catches
 
 
+def test_two_throws_land_within_millimetres_and_launch_errors_are_measured() -> None:
+    """42 for 40 catches. With the funnel's rolling resistance the 2s land within 5 mm of the nominal
+    touchdown point (measured 3.6 mm; 7.9 mm with a rolling-free condim-3 funnel, where the ball circles
+    in the seat), and each 4 is measured in free flight against its nominal takeoff velocity."""
+    j = Juggler(preset="full")
+    j.start("42")
+    while j.catches < 40 and not j.drops:
+        j.advance(0.24)
+    assert not j.drops, j.drops
+    s = j.stats.summary()
+    assert s["touchdown_error_mm"]["2"]["count"] >= 10
+    assert s["touchdown_error_mm"]["2"]["max"] < 5.0
+    launch = s["launch_error_mm_s"]["4"]
+    assert launch["count"] >= 10 and 1.0 < launch["mean"] < 60.0
+
+
 def test_a_ball_the_hands_do_not_go_to_meet_is_a_drop_with_a_reason() -> None:
     # the glide planner keeps each hand where it is: the ball arriving at beat 1 is not caught
     j = Juggler(planner_factory=GlidePlanner)
