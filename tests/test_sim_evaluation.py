@@ -7,7 +7,7 @@ import json
 import pytest
 
 from server.evaluation.campaign import campaign_configs, run_campaign
-from server.evaluation.plots import make_plots
+from server.evaluation.plots import figure_runs, make_plots
 from server.sim.runs import RunConfig
 
 pytestmark = pytest.mark.slow
@@ -22,6 +22,16 @@ def test_campaign_writes_a_summary_and_plots(tmp_path, monkeypatch) -> None:
     assert [r["catches"] for r in saved["runs"]] == [5, 5]
     paths = make_plots()
     assert len(paths) == 3 and all(p.stat().st_size > 1000 for p in paths)
+
+
+def test_figures_use_the_full_walks_when_there_are_any() -> None:
+    def run(kind: str, preset: str) -> dict:
+        return {"preset": preset, "config": {"kind": kind}}
+
+    results = [run("pattern", "full"), run("walk", "full"), run("walk", "no-rollout"), run("pattern", "baseline")]
+    assert figure_runs(results) == [results[1]]
+    assert figure_runs(results, "baseline") == [results[3]]
+    assert figure_runs([results[0], results[2]]) == [results[0]]
 
 
 def test_named_campaigns() -> None:

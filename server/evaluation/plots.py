@@ -67,7 +67,9 @@ def plot_touchdown_error(results: list[dict], path: Path) -> Path:
     ax.set_xlabel("throw height")
     ax.set_ylabel("mm (ticks: max)")
     ax.set_xticks(list(range(2, 10)))
-    ax.set_title("Touchdown error per throw height (Fig. 7)")
+    kinds = sorted({r.get("config", {}).get("kind", "") for r in results})
+    ax.set_title(f"Touchdown error per throw height (Fig. 7): {len(results)} {'/'.join(kinds)} run(s)",
+                 fontsize=10)
     ax.legend(fontsize=8)
     return _save(fig, path)
 
@@ -110,9 +112,19 @@ def plot_catches(results: list[dict], path: Path) -> Path:
     return _save(fig, path)
 
 
-def make_plots(directory: Path | None = None) -> list[Path]:
+def figure_runs(results: list[dict], preset: str = "full") -> list[dict]:
+    """The runs behind Figs. 6 and 7: the paper draws them from a random five-ball sequence under its
+    full constraint set, so the `preset` walks if there are any, else every run of that preset. (Pooling
+    ablation runs in would put their drops' predicted touchdowns, metres off, into the maxima.)"""
+    same = [r for r in results if r.get("preset") == preset]
+    walks = [r for r in same if r.get("config", {}).get("kind") == "walk"]
+    return walks or same
+
+
+def make_plots(directory: Path | None = None, preset: str = "full") -> list[Path]:
     results = load_results(directory)
     out = (directory or results_dir()) / "plots"
-    return [plot_touchdown_error(results, out / "touchdown_error.png"),
-            plot_combinations(results, out / "combinations.png"),
+    chosen = figure_runs(results, preset)
+    return [plot_touchdown_error(chosen, out / "touchdown_error.png"),
+            plot_combinations(chosen, out / "combinations.png"),
             plot_catches(results, out / "catches.png")]
