@@ -49,6 +49,7 @@ def test_graph_and_transitions(client: TestClient) -> None:
         ("/api/patterns", {"balls": 3, "ground": "true", "excited": "true"}, "exclude each other"),
         ("/api/patterns", {}, "balls"),
         ("/api/patterns", {"balls": "three"}, "not understood"),
+        ("/api/patterns", {"balls": "99999999999999999999"}, "at most 9 balls"),
         ("/api/graph", {"balls": 10, "max_height": 30}, "limit of 20000 graph nodes"),
         ("/api/graph", {"balls": 3, "max_height": "x"}, "max_height"),
         ("/api/transitions", {"from": "3", "to": "53"}, "cannot add or remove balls"),

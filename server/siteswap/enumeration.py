@@ -116,6 +116,12 @@ def enumerate_patterns(
     counts = parse_int_set(balls, "balls")
     if not counts:
         raise SiteswapError("give at least one ball count")
+    if min(counts) > max_height:
+        raise SiteswapError(
+            f"{min(counts)} balls{' or more' if len(counts) > 1 else ''} with max height {max_height}: a b-ball "
+            f"pattern averages b per throw, so it needs a throw of at least b; ask for at most {max_height} balls "
+            f"or raise the max height"
+        )
     excluded = set(exclude)
     allowed = [a for a in range(max_height + 1) if a not in excluded]
     if not allowed:
