@@ -8,8 +8,7 @@ import casadi as ca
 import numpy as np
 
 from server.planner.hand import HandModel
-
-THROWS = (0, 2, 3, 4, 5, 6, 7, 8, 9)
+from server.planner.timing import ROBOT_THROWS as THROWS
 Points = tuple[tuple[float, ...], tuple[float, ...]]   # (touchdown, takeoff) of one hand
 
 

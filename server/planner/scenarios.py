@@ -16,10 +16,11 @@ from dataclasses import dataclass
 
 from server.planner import BallArc
 from server.planner.hand import HandModel
+from server.planner.timing import BEAT
+from server.planner.timing import ROBOT_THROWS as _ALL_THROWS
 
-MAX_THROW = 9
-ROBOT_THROWS = (2, 3, 4, 5, 6, 7, 8, 9)
-BEAT = 0.24
+MAX_THROW = max(_ALL_THROWS)
+ROBOT_THROWS = tuple(a for a in _ALL_THROWS if a)   # the heights a ball is thrown with (0 throws none)
 Labelled = tuple[int, ...]
 
 

@@ -28,10 +28,10 @@ from server.planner.compile import compiled_library
 from server.planner.hand import HandModel, from_robot
 from server.planner.plan import ConstraintRecord, Plan
 from server.planner.problem import BLOCKS, N_DYN, NP, NW, NZ, P_DIR, P_NOMINAL, Problem
-from server.planner.timing import GRAVITY, H, K_TD, KNOT_TIMES, N_STEPS, T_TD, VACANT_KNOTS
+from server.planner.timing import BEAT, GRAVITY, H, K_TD, KNOT_TIMES, N_STEPS, ROBOT_THROWS, T_TD, VACANT_KNOTS
 from server.paths import cache_dir
 
-VALID_THROWS = (0, 2, 3, 4, 5, 6, 7, 8, 9)
+VALID_THROWS = ROBOT_THROWS
 CONTINUATION_STEPS = 4      # solves of the start-state continuation fallback (3 intermediate + final)
 TOL = 1e-6                  # largest constraint violation of a successful plan (m, m/s, rad, ...)
 OTHERS_RADIUS = 1.0         # other balls farther than this from the hand's region all cycle are ignored
@@ -103,7 +103,7 @@ class Planner:
         # g T^2 / 2 + vz T + dz = 0 ... from dz = v0 T - g T^2/2 and vz = v0 - g T
         disc = vz * vz + 2 * g * dz
         flight = (-vz + math.sqrt(max(disc, 0.0))) / g
-        return int(round(flight / 0.24 + 1))
+        return int(round(flight / BEAT + 1))   # flight of an a-throw: (a - 1) beats (r = 0.5)
 
     def context(self, req: CycleRequest) -> tuple[CycleContext, np.ndarray, int | None]:
         """Validate a request; return the bounds context, the parameter vector and the incoming throw."""

@@ -5,15 +5,19 @@ from __future__ import annotations
 
 import numpy as np
 
-T_CYCLE = 0.48           # one hand cycle: takeoff to takeoff
-DWELL_RATIO = 0.5
+from server.siteswap.combinations import VANILLA_ROBOT_THROWS
+from server.siteswap.timing import GRAVITY, Timing
+
+ROBOT_THROWS = tuple(sorted(VANILLA_ROBOT_THROWS))   # 0, 2..9: the heights the planner takes
+T_CYCLE = Timing().t_cycle   # one hand cycle: takeoff to takeoff (0.48 s)
+BEAT = T_CYCLE / 2
+DWELL_RATIO = Timing().dwell_ratio
 N_STEPS = 24             # piecewise-constant jerk steps
 H = T_CYCLE / N_STEPS    # 0.02 s
 K_TD = round(N_STEPS * (1.0 - DWELL_RATIO))  # nominal touchdown knot (t = 0.24 s)
 T_TD = K_TD * H
 K_TO = N_STEPS           # the next takeoff closes the cycle
 KNOT_TIMES = np.arange(N_STEPS + 1) * H
-GRAVITY = np.array([0.0, 0.0, -9.81])
 
 # Activation windows, in knots (paper Fig. 3). The pre-touchdown window is 2 steps, as in the group's
 # earlier cascade planner (facts.md). The post-takeoff window is 3 steps (choice, measured): with 2 the
