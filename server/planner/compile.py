@@ -7,6 +7,7 @@ in milliseconds, and any change of a constraint, the kinematics or CasADi itself
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import os
 import subprocess
@@ -48,6 +49,21 @@ def compiled_library(name: str, plugin: str, nlp: dict, opts: dict, verbose: boo
     so_file = folder / f"{name}_{key}.so"
     if so_file.exists():
         return so_file
+    # one compile per library: processes starting together (the run pool's workers, a test session and a
+    # server) wait on the lock and then load what the first one built, instead of each spending a minute
+    with open(folder / f"{name}_{key}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            if not so_file.exists():
+                _compile(name, plugin, nlp, opts, so_file, verbose)
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+    (folder / f"{name}_{key}.lock").unlink(missing_ok=True)
+    return so_file
+
+
+def _compile(name: str, plugin: str, nlp: dict, opts: dict, so_file: Path, verbose: bool) -> None:
+    folder = so_file.parent
     t0 = time.perf_counter()
     proto = ca.nlpsol(name, plugin, nlp, {**opts, "expand": True})
     with tempfile.TemporaryDirectory() as tmp:
@@ -61,4 +77,3 @@ def compiled_library(name: str, plugin: str, nlp: dict, opts: dict, verbose: boo
     _prune(folder, name)
     if verbose:
         print(f"compiled {so_file.name} in {time.perf_counter() - t0:.1f} s")
-    return so_file
