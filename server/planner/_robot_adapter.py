@@ -8,7 +8,7 @@ import casadi as ca
 import numpy as np
 
 from server.planner.hand import HandModel
-from server.planner.timing import ROBOT_THROWS as THROWS
+from server.planner.timing import THROW_HEIGHTS as THROWS
 Points = tuple[tuple[float, ...], tuple[float, ...]]   # (touchdown, takeoff) of one hand
 
 

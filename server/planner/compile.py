@@ -51,14 +51,15 @@ def compiled_library(name: str, plugin: str, nlp: dict, opts: dict, verbose: boo
         return so_file
     # one compile per library: processes starting together (the run pool's workers, a test session and a
     # server) wait on the lock and then load what the first one built, instead of each spending a minute
-    with open(folder / f"{name}_{key}.lock", "w") as lock:
+    lock_file = folder / f"{name}_{key}.lock"
+    with open(lock_file, "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         try:
             if not so_file.exists():
                 _compile(name, plugin, nlp, opts, so_file, verbose)
         finally:
             fcntl.flock(lock, fcntl.LOCK_UN)
-    (folder / f"{name}_{key}.lock").unlink(missing_ok=True)
+    lock_file.unlink(missing_ok=True)
     return so_file
 
 

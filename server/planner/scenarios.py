@@ -17,10 +17,9 @@ from dataclasses import dataclass
 from server.planner import BallArc
 from server.planner.hand import HandModel
 from server.planner.timing import BEAT
-from server.planner.timing import ROBOT_THROWS as _ALL_THROWS
+from server.robot.switches import ROBOT_THROWS
 
-MAX_THROW = max(_ALL_THROWS)
-ROBOT_THROWS = tuple(a for a in _ALL_THROWS if a)   # the heights a ball is thrown with (0 throws none)
+MAX_THROW = max(ROBOT_THROWS)
 Labelled = tuple[int, ...]
 
 

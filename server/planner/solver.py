@@ -28,10 +28,10 @@ from server.planner.compile import compiled_library
 from server.planner.hand import HandModel, from_robot
 from server.planner.plan import ConstraintRecord, Plan
 from server.planner.problem import BLOCKS, N_DYN, NP, NW, NZ, P_DIR, P_NOMINAL, Problem
-from server.planner.timing import BEAT, GRAVITY, H, K_TD, KNOT_TIMES, N_STEPS, ROBOT_THROWS, T_TD, VACANT_KNOTS
+from server.planner.timing import BEAT, GRAVITY, H, K_TD, KNOT_TIMES, N_STEPS, THROW_HEIGHTS, T_TD, VACANT_KNOTS
 from server.paths import cache_dir
 
-VALID_THROWS = ROBOT_THROWS
+VALID_THROWS = THROW_HEIGHTS
 CONTINUATION_STEPS = 4      # solves of the start-state continuation fallback (3 intermediate + final)
 TOL = 1e-6                  # largest constraint violation of a successful plan (m, m/s, rad, ...)
 OTHERS_RADIUS = 1.0         # other balls farther than this from the hand's region all cycle are ignored
@@ -277,7 +277,7 @@ class Planner:
         for blocks, values in ((self.problem.blocks, g), (self.problem.xblocks, w)):
             for b in blocks:
                 c = b.constraint
-                if getattr(b, "mid", False):   # the timelines are per knot; midpoint rows are enforced only
+                if b.mid:   # the timelines are per knot; midpoint rows are enforced only
                     continue
                 bb = c.bounds(ctx, b.k)
                 if bb is None:

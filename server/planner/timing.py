@@ -8,10 +8,11 @@ import numpy as np
 from server.siteswap.combinations import VANILLA_ROBOT_THROWS
 from server.siteswap.timing import GRAVITY, Timing
 
-ROBOT_THROWS = tuple(sorted(VANILLA_ROBOT_THROWS))   # 0, 2..9: the heights the planner takes
-T_CYCLE = Timing().t_cycle   # one hand cycle: takeoff to takeoff (0.48 s)
-BEAT = T_CYCLE / 2
-DWELL_RATIO = Timing().dwell_ratio
+THROW_HEIGHTS = tuple(sorted(VANILLA_ROBOT_THROWS))   # 0, 2..9: what a planned cycle can end with
+_TIMING = Timing()
+T_CYCLE = _TIMING.t_cycle    # one hand cycle: takeoff to takeoff (0.48 s)
+BEAT = _TIMING.beat
+DWELL_RATIO = _TIMING.dwell_ratio
 N_STEPS = 24             # piecewise-constant jerk steps
 H = T_CYCLE / N_STEPS    # 0.02 s
 K_TD = round(N_STEPS * (1.0 - DWELL_RATIO))  # nominal touchdown knot (t = 0.24 s)

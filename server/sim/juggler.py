@@ -513,12 +513,13 @@ class Juggler:
         to the takeoff) against the nominal v_TO (eq. 1), per throw height. Why: the contact release
         adds an error the planner does not model (~0.13 m/s for a 9, which then lands 25 cm off; the
         paper's Fig. 7 sees the same growth with height); this separates it from the flight itself."""
+        sites = [self._site(s) for s in SIDES]
         for b in self.active:
             fl = self.flights[b]
             if fl.thrown != k - 1 or fl.thrown < 0 or fl.throw < 3 or fl.hit is not None:
                 continue
             p, v = self._ball_state(b)
-            if min(float(np.linalg.norm(p - self._site(s))) for s in SIDES) < LAUNCH_CLEARANCE:
+            if min(float(np.linalg.norm(p - site)) for site in sites) < LAUNCH_CLEARANCE:
                 continue   # touching or about to touch a hand: not a free flight
             v_launch = v - GRAVITY * (now - TIMING.time_of_beat(fl.thrown))
             _, v_nominal = self._takeoff(fl.thrown, fl.throw)
