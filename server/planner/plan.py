@@ -57,6 +57,7 @@ class Plan:
     attempts: int = 1
     solve_cpu_ms: float = 0.0   # CPU time of the solver calls (wall time above includes waiting for a core)
     eval_ms: float = 0.0        # of solve_ms: the compiled derivative evaluations (the rest is IPOPT itself)
+    approach: dict | None = None   # catch plans: the solver's approach check (min depth, closing speed)
     records_fn: Callable[[], list[ConstraintRecord]] | None = field(default=None, repr=False)
     _records: list[ConstraintRecord] | None = field(default=None, repr=False)
 
@@ -113,4 +114,5 @@ class Plan:
             "t": arr(self.t), "q": arr(self.q), "qd": arr(self.qd), "qdd": arr(self.qdd),
             "jerk": arr(self.jerk), "x": arr(self.x), "xd": arr(self.xd), "xdd": arr(self.xdd),
             "e_h": arr(self.e_h), "constraints": [r.to_dict() for r in self.constraints],
+            "approach": self.approach,
         }

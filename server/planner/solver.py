@@ -34,6 +34,12 @@ from server.paths import cache_dir
 VALID_THROWS = THROW_HEIGHTS
 CONTINUATION_STEPS = 4      # solves of the start-state continuation fallback (3 intermediate + final)
 TOL = 1e-6                  # largest constraint violation of a successful plan (m, m/s, rad, ...)
+# The approach check (a diagnostic, it changes no plan): the incoming ball's depth above the seat and
+# the closing speed, sampled every 2 ms over (7')'s window. Rows act at the knots only (20 ms apart; a
+# 9-ball falls 19 cm in that time), and some 9-catch optima let the planned ball pass the seat between
+# knots 10 and 12 and meet the hand again at the touchdown, velocity matched: in the sim such a ball
+# lands early and bounces out (docs/simulation.md).
+APPROACH_TIMES = np.arange(T_TD - 0.04, T_TD - 1e-9, 0.002)
 OTHERS_RADIUS = 1.0         # other balls farther than this from the hand's region all cycle are ignored
 
 IPOPT_OPTS = {
@@ -84,6 +90,7 @@ class Planner:
         self._cold = ca.nlpsol(name, "ipopt", source, IPOPT_OPTS)
         self._warm = ca.nlpsol(name, "ipopt", source, {**IPOPT_OPTS, **WARM_OPTS})
         self._lq = _LQGuess(self.problem)
+        self._fk_approach = self.hand.kinematics.map(len(APPROACH_TIMES))
         self._library: dict[tuple, _Solution] = {}
         self.recent: dict[tuple, _Solution] = {}
         self._library_key = f"{side}_{self.hand.fingerprint()}_{_problem_hash(self.problem)}"
@@ -226,7 +233,21 @@ class Planner:
                 self.library.setdefault(key, sol)
         plan = self._make_plan(req, ctx, inc, enforced, p, w, evaluated, stats, total_ms, viol, ok, how, attempts)
         plan.solve_cpu_ms, plan.eval_ms = cpu_ms, eval_ms
+        if ok and inc:
+            plan.approach = self.approach_check(plan, req.incoming)
         return plan
+
+    def approach_check(self, plan: Plan, incoming: BallArc) -> dict:
+        """Depth of the incoming ball above the seat (m) and closing speed along the axis (m/s), their
+        minima over (7')'s window sampled every 2 ms: a negative depth means the planned ball passes
+        the seat before the touchdown."""
+        q, qd, qdd = plan.sample_many(APPROACH_TIMES)
+        x, xd, xdd, e = (np.asarray(o, float).T for o in self._fk_approach(q.T, qd.T, qdd.T))
+        b, bd = incoming.at(APPROACH_TIMES)
+        depth = np.einsum("ij,ij->i", e, b - x)
+        closing = np.einsum("ij,ij->i", e, xd - bd)
+        return {"depth": float(depth.min()), "closing": float(closing.min()),
+                "peak_acceleration": float(np.linalg.norm(xdd, axis=1).max())}
 
     def _warm_args(self, sol: _Solution, p: np.ndarray) -> dict:
         """Primal-dual warm start; the stored solution is shifted by the LQ response to the change of

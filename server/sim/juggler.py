@@ -646,10 +646,15 @@ class RunStats:
     catches_by_throw: Counter = field(default_factory=Counter)
     catch_mm: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
     launch_mm_s: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
+    approach: Counter = field(default_factory=Counter)   # catch plans checked / with the ball past the seat
 
     def plan(self, plan: PlanLike) -> None:
         self.plan_ms.append(float(plan.solve_ms))
         self.plan_failures += 0 if plan.success else 1
+        check = getattr(plan, "approach", None)
+        if check:
+            self.approach["catch_plans"] += 1
+            self.approach["ball_past_seat"] += check["depth"] < 0.0
 
     def combo(self, prev: int, incoming: int, nxt: int) -> None:
         self.combos[(prev, incoming, nxt)] += 1
@@ -682,6 +687,10 @@ class RunStats:
             # |launch velocity - nominal v_TO| per throw height (mm/s), measured one beat after the takeoff
             "launch_error_mm_s": {str(a): {"count": len(v), "mean": float(np.mean(v)), "max": float(np.max(v))}
                                   for a, v in sorted(self.launch_mm_s.items())},
+            # catch plans, and those whose planned ball passes the seat between the knots before the
+            # touchdown (the solver's approach check, sampled every 2 ms)
+            "approach_check": {"catch_plans": self.approach["catch_plans"],
+                               "ball_past_seat": self.approach["ball_past_seat"]},
         }
 
 

@@ -253,7 +253,7 @@ def execute_run(config: RunConfig, progress: Callable[[int, int], None] | None =
         touchdown_error_mm=summary["touchdown_error_mm"], catch_offset_mm=summary["catch_offset_mm"],
         combos=summary["combos"],
         catches_by_throw=summary["catches_by_throw"], max_tracking_error_rad=juggler.controller.max_error,
-        extra={"launch_error_mm_s": summary["launch_error_mm_s"]},
+        extra={"launch_error_mm_s": summary["launch_error_mm_s"], "approach_check": summary["approach_check"]},
     )
     if write:
         path = result_path(config)

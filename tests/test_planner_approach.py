@@ -1,0 +1,70 @@
+"""The solver's approach check: does the planned ball pass the seat between the knots before the touchdown?
+
+Why it exists: the rows act at the knots only, 20 ms apart, and a 9-ball falls 19 cm in that time.
+Every remaining drop of the 5-ball walks is a 9-catch whose plan lets the ball pass the seat between
+knots 10 and 12 and meets it again, velocity matched, at the touchdown (docs/simulation.md). The check
+samples that window every 2 ms and reports it with each catch plan; the runs count it. These tests
+show that it finds such a plan (a request recorded from a walk), that it agrees with an independent
+fine sampling, and that the nominal plan of the same throw triple passes.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from server.planner import BallArc, CycleRequest
+from server.planner.solver import APPROACH_TIMES, default_planner
+from server.planner.timing import T_TD
+from test_planner_core import hands, request  # noqa: F401 - shared module fixtures
+
+pytestmark = pytest.mark.slow
+
+RECORDED = Path(__file__).parent / "data" / "walk_seed2_beat439_5_9_2.json"
+
+
+def recorded_request() -> CycleRequest:
+    d = json.loads(RECORDED.read_text())
+    arc = lambda a: BallArc(a["t"], np.array(a["p"]), np.array(a["v"]))  # noqa: E731
+    return CycleRequest(d["side"], np.array(d["q0"]), np.array(d["qd0"]), np.array(d["qdd0"]), d["prev_throw"],
+                        d["next_throw"], arc(d["incoming"]), [arc(a) for a in d["others"]],
+                        incoming_throw=d["incoming_throw"])
+
+
+def fine_depth(planner, plan, incoming: BallArc, step: float = 0.0005) -> float:
+    """Smallest depth of the ball above the seat over the same window, sampled at 0.5 ms, one fk at a time."""
+    ts = np.arange(APPROACH_TIMES[0], T_TD - 1e-9, step)
+    out = []
+    for t, q, qd, qdd in zip(ts, *plan.sample_many(ts)):
+        x, _, _, e = planner.hand.fk(q, qd, qdd)
+        b, _ = incoming.at(t)
+        out.append(float(e @ (b - x)))
+    return min(out)
+
+
+def test_check_finds_the_recorded_pass_through_and_agrees_with_fine_sampling() -> None:
+    planner = default_planner("left")
+    req = recorded_request()
+    plan = planner.plan(req)
+    assert plan.success
+    check = plan.approach
+    assert check is not None and check["depth"] < -0.005, check   # ~12 mm past the seat, 20 ms early
+    assert check["closing"] < 0.0                                 # the hand runs ahead of the ball
+    assert abs(fine_depth(planner, plan, req.incoming) - check["depth"]) < 0.002
+
+
+def test_nominal_plan_of_the_same_triple_keeps_the_ball_above_the_seat(hands) -> None:  # noqa: F811
+    planner = default_planner("right")
+    req = request(planner, hands, 5, 9, 2)
+    plan = planner.plan(req)
+    assert plan.success and plan.approach is not None
+    assert plan.approach["depth"] >= 0.0 and plan.approach["closing"] > 0.0, plan.approach
+
+
+def test_empty_hand_plans_carry_no_check(hands) -> None:  # noqa: F811
+    planner = default_planner("right")
+    plan = planner.plan(request(planner, hands, 3, 0, 0))
+    assert plan.success and plan.approach is None
