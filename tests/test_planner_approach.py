@@ -3,14 +3,17 @@
 Why it exists: the rows act at the knots only, 20 ms apart, and a 9-ball falls 19 cm in that time.
 Every remaining drop of the 5-ball walks is a 9-catch whose plan lets the ball pass the seat between
 knots 10 and 12 and meets it again, velocity matched, at the touchdown (docs/simulation.md). The check
-samples that window every 2 ms and reports it with each catch plan; the runs count it. These tests
-show that it finds such a plan (a request recorded from a walk), that it agrees with an independent
-fine sampling, and that the nominal plan of the same throw triple passes.
+samples that window every 2 ms and reports it with each catch plan, and such a plan is solved again
+without pre-touchdown (8), whose exact parallel velocities pushed the optimum to match the ball's
+velocity. These tests show that a request recorded from a walk is found and repaired, that the check
+agrees with an independent fine sampling, that the baseline is left as it is, and that the nominal plan
+of the same throw triple passes.
 """
 
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -45,15 +48,26 @@ def fine_depth(planner, plan, incoming: BallArc, step: float = 0.0005) -> float:
     return min(out)
 
 
-def test_check_finds_the_recorded_pass_through_and_agrees_with_fine_sampling() -> None:
+def test_recorded_pass_through_is_found_and_repaired_without_pre_touchdown() -> None:
     planner = default_planner("left")
     req = recorded_request()
     plan = planner.plan(req)
     assert plan.success
     check = plan.approach
-    assert check is not None and check["depth"] < -0.005, check   # ~12 mm past the seat, 20 ms early
-    assert check["closing"] < 0.0                                 # the hand runs ahead of the ball
+    first = check["first"]
+    assert first["depth"] < -0.005 and first["closing"] < 0.0   # ~12 mm past the seat, the hand ahead of the ball
+    assert check["repaired"] and check["depth"] >= 0.0 and check["closing"] > 1.0, check
+    assert not plan.record("pre-touchdown").enforced and plan.record("touchdown-axis").enforced
     assert abs(fine_depth(planner, plan, req.incoming) - check["depth"]) < 0.002
+
+
+def test_baseline_and_an_explicit_switch_are_not_repaired() -> None:
+    planner = default_planner("left")
+    req = recorded_request()
+    base = planner.plan(replace(req, preset="baseline"))
+    assert base.success and "repaired" not in base.approach
+    off = planner.plan(replace(req, disabled=frozenset({"pre-touchdown"})))
+    assert off.success and "repaired" not in off.approach and off.approach["depth"] >= 0.0
 
 
 def test_nominal_plan_of_the_same_triple_keeps_the_ball_above_the_seat(hands) -> None:  # noqa: F811

@@ -15,7 +15,7 @@ import os
 import tempfile
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import casadi as ca
 import numpy as np
@@ -40,6 +40,15 @@ TOL = 1e-6                  # largest constraint violation of a successful plan 
 # knots 10 and 12 and meet the hand again at the touchdown, velocity matched: in the sim such a ball
 # lands early and bounces out (docs/simulation.md).
 APPROACH_TIMES = np.arange(T_TD - 0.04, T_TD - 1e-9, 0.002)
+# The repair of such a plan: solve the cycle again without pre-touchdown (8). With (8) the hand has to
+# move along the ball's path at knots 10 and 11; where the funnel cannot also turn within (7')'s 10 deg
+# of the ball's direction, the optimum escapes (7') by matching the ball's velocity (the cone's condition
+# is void at zero relative speed), and that is the plan whose ball passes the seat. Without (8) the two
+# recorded walk requests solve with 3.9-7.6 m/s closing speed and the ball above the seat (docs/planner.md).
+# The paper keeps (8) "as long as the hand is roughly directed toward the ball": this is where it is not.
+# Not in `baseline`, which is [1]'s planner as it is.
+REPAIR_DROPS = frozenset({"pre-touchdown"})
+REPAIRED_PRESETS = frozenset({"full", "no-rollout", "no-premature-contact"})
 OTHERS_RADIUS = 1.0         # other balls farther than this from the hand's region all cycle are ignored
 
 IPOPT_OPTS = {
@@ -235,7 +244,22 @@ class Planner:
         plan.solve_cpu_ms, plan.eval_ms = cpu_ms, eval_ms
         if ok and inc:
             plan.approach = self.approach_check(plan, req.incoming)
+            if (plan.approach["depth"] < 0.0 and req.preset in REPAIRED_PRESETS
+                    and REPAIR_DROPS <= enforced):
+                plan = self._repair(req, plan)
         return plan
+
+    def _repair(self, req: CycleRequest, first: Plan) -> Plan:
+        """Solve again without REPAIR_DROPS; keep whichever plan keeps the ball higher above the seat."""
+        fixed = self.plan(replace(req, disabled=frozenset(req.disabled) | REPAIR_DROPS))
+        first.approach["repaired"] = False
+        if not fixed.success or fixed.approach["depth"] <= first.approach["depth"]:
+            return first
+        fixed.solve_ms += first.solve_ms
+        fixed.solve_cpu_ms += first.solve_cpu_ms
+        fixed.attempts += first.attempts
+        fixed.approach = {**fixed.approach, "repaired": True, "first": first.approach}
+        return fixed
 
     def approach_check(self, plan: Plan, incoming: BallArc) -> dict:
         """Depth of the incoming ball above the seat (m) and closing speed along the axis (m/s), their

@@ -654,7 +654,9 @@ class RunStats:
         check = getattr(plan, "approach", None)
         if check:
             self.approach["catch_plans"] += 1
-            self.approach["ball_past_seat"] += check["depth"] < 0.0
+            first = check.get("first", check)
+            self.approach["ball_past_seat"] += first["depth"] < 0.0
+            self.approach["repaired"] += bool(check.get("repaired"))
 
     def combo(self, prev: int, incoming: int, nxt: int) -> None:
         self.combos[(prev, incoming, nxt)] += 1
@@ -687,10 +689,11 @@ class RunStats:
             # |launch velocity - nominal v_TO| per throw height (mm/s), measured one beat after the takeoff
             "launch_error_mm_s": {str(a): {"count": len(v), "mean": float(np.mean(v)), "max": float(np.max(v))}
                                   for a, v in sorted(self.launch_mm_s.items())},
-            # catch plans, and those whose planned ball passes the seat between the knots before the
-            # touchdown (the solver's approach check, sampled every 2 ms)
+            # catch plans, those whose first plan had the ball pass the seat between the knots before
+            # the touchdown (the solver's approach check, sampled every 2 ms), and those repaired
             "approach_check": {"catch_plans": self.approach["catch_plans"],
-                               "ball_past_seat": self.approach["ball_past_seat"]},
+                               "ball_past_seat": self.approach["ball_past_seat"],
+                               "repaired": self.approach["repaired"]},
         }
 
 
