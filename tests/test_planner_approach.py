@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 
 from server.planner import BallArc, CycleRequest
+from server.planner import solver
 from server.planner.solver import APPROACH_TIMES, default_planner
-from server.planner.timing import T_TD
 from test_planner_core import hands, request  # noqa: F401 - shared module fixtures
 
 pytestmark = pytest.mark.slow
@@ -38,8 +38,8 @@ def recorded_request() -> CycleRequest:
 
 
 def fine_depth(planner, plan, incoming: BallArc, step: float = 0.0005) -> float:
-    """Smallest depth of the ball above the seat over the same window, sampled at 0.5 ms, one fk at a time."""
-    ts = np.arange(APPROACH_TIMES[0], T_TD - 1e-9, step)
+    """Smallest depth of the ball above the seat over the check's window, sampled at 0.5 ms, one fk at a time."""
+    ts = np.arange(APPROACH_TIMES[0], APPROACH_TIMES[-1] + 1e-9, step)
     out = []
     for t, q, qd, qdd in zip(ts, *plan.sample_many(ts)):
         x, _, _, e = planner.hand.fk(q, qd, qdd)
@@ -59,6 +59,17 @@ def test_recorded_pass_through_is_found_and_repaired_without_pre_touchdown() -> 
     assert check["repaired"] and check["depth"] >= 0.0 and check["closing"] > 1.0, check
     assert not plan.record("pre-touchdown").enforced and plan.record("touchdown-axis").enforced
     assert abs(fine_depth(planner, plan, req.incoming) - check["depth"]) < 0.002
+
+
+def test_check_agrees_with_fine_sampling_on_the_unrepaired_plan(monkeypatch) -> None:
+    monkeypatch.setattr(solver, "REPAIRED_PRESETS", frozenset())
+    planner = default_planner("left")
+    req = recorded_request()
+    plan = planner.plan(req)
+    assert plan.success and "repaired" not in plan.approach
+    assert plan.record("pre-touchdown").enforced
+    fine = fine_depth(planner, plan, req.incoming)
+    assert fine < -0.005 and abs(fine - plan.approach["depth"]) < 0.002
 
 
 def test_baseline_and_an_explicit_switch_are_not_repaired() -> None:
