@@ -18,6 +18,8 @@ Contract (the sim and viewer code against this; keep it stable):
   jerk (24, 4); `sample(t)`, `sample_many(ts)` (exact for piecewise-constant jerk); hand x, xd, xdd,
   e_h (25, 3) at the knots; `constraints`: `ConstraintRecord`s (name, equation label, active steps,
   margin per active step, positive = satisfied, equality margins are -|residual|).
+  Catch plans also carry `approach`: the solver's check between the knots (smallest depth of the ball
+  above the seat, closing speed) and whether the plan was repaired without pre-touchdown (8).
 - Constraints are named objects (`server.planner.constraints.CONSTRAINTS`); presets (`PRESETS`) switch
   them by name, `disabled` removes more names.
 """
