@@ -57,7 +57,7 @@ class Plan:
     attempts: int = 1
     solve_cpu_ms: float = 0.0   # CPU time of the solver calls (wall time above includes waiting for a core)
     eval_ms: float = 0.0        # of solve_ms: the compiled derivative evaluations (the rest is IPOPT itself)
-    approach: dict | None = None   # catch plans: the solver's approach check (min depth, closing speed)
+    approach: dict | None = None   # catch plans: the solver's approach check and whether it repaired the plan
     records_fn: Callable[[], list[ConstraintRecord]] | None = field(default=None, repr=False)
     _records: list[ConstraintRecord] | None = field(default=None, repr=False)
 

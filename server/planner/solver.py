@@ -34,11 +34,11 @@ from server.paths import cache_dir
 VALID_THROWS = THROW_HEIGHTS
 CONTINUATION_STEPS = 4      # solves of the start-state continuation fallback (3 intermediate + final)
 TOL = 1e-6                  # largest constraint violation of a successful plan (m, m/s, rad, ...)
-# The approach check (a diagnostic, it changes no plan): the incoming ball's depth above the seat and
-# the closing speed, sampled every 2 ms over (7')'s window. Rows act at the knots only (20 ms apart; a
-# 9-ball falls 19 cm in that time), and some 9-catch optima let the planned ball pass the seat between
-# knots 10 and 12 and meet the hand again at the touchdown, velocity matched: in the sim such a ball
-# lands early and bounces out (docs/simulation.md).
+# The approach check: the incoming ball's depth above the seat and the closing speed, sampled every
+# 2 ms over (7')'s window. Rows act at the knots only (20 ms apart; a 9-ball falls 19 cm in that time),
+# and some catch optima let the planned ball pass the seat between knots 10 and 12 and meet the hand
+# again at the touchdown, velocity matched: in the sim such a ball lands early and bounces out
+# (docs/simulation.md).
 APPROACH_TIMES = np.arange(T_TD - 0.04, T_TD - 1e-9, 0.002)
 # The repair of such a plan: solve the cycle again without pre-touchdown (8). With (8) the hand has to
 # move along the ball's path at knots 10 and 11; where the funnel cannot also turn within (7')'s 10 deg

@@ -646,7 +646,7 @@ class RunStats:
     catches_by_throw: Counter = field(default_factory=Counter)
     catch_mm: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
     launch_mm_s: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
-    approach: Counter = field(default_factory=Counter)   # catch plans checked / with the ball past the seat
+    approach: Counter = field(default_factory=Counter)   # catch plans / ball past the seat / repaired
 
     def plan(self, plan: PlanLike) -> None:
         self.plan_ms.append(float(plan.solve_ms))
