@@ -51,6 +51,10 @@ def test_a_walk_stopped_and_resumed_ends_in_the_state_of_the_straight_walk(strai
     assert resumed.extra["final_state_sha256"] == straight.extra["final_state_sha256"]
     assert resumed.deterministic_part() == straight.deterministic_part()
     assert [s["from_catch"] for s in resumed.extra["segments"]] == [0, 17]
+    # each checkpoint samples resident memory (the soak's curve): at 10 and the stop at 17, then 20-40
+    assert [c for c, _ in resumed.extra["segments"][0]["rss_mb"]] == [10, 17]
+    assert [c for c, _ in resumed.extra["segments"][1]["rss_mb"]] == [20, 30, 40]
+    assert all(mb > 50 for seg in resumed.extra["segments"] for _, mb in seg["rss_mb"])
     with pytest.raises(CheckpointError, match="has ended"):
         resume_run("walk-a", write=False)
 

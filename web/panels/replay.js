@@ -76,8 +76,9 @@ export function createReplay(root, bar, studio) {
       if (studio.isShown("replay") && Date.now() - lastList > 3000) { lastList = Date.now(); listRuns(); }
       if (!state) return;
       $("rp-play").textContent = state.playing ? "Pause" : state.t >= state.duration_s ? "Play again" : "Play";
-      if (state.t >= state.duration_s && !state.playing) $("rp-play").onclick = () => control({ t: 0, playing: true });
+      if (state.t >= state.duration_s && !state.playing) $("rp-play").onclick = () => control({ t: state.start_s || 0, playing: true });
       else $("rp-play").onclick = null;
+      scrub.min = state.start_s || 0;
       scrub.max = state.duration_s;
       if (!scrubbing) { scrub.value = state.t; $("rp-time").textContent = `${state.t.toFixed(2)} / ${state.duration_s.toFixed(2)} s`; }
       $("rp-catches").textContent = `· ${state.catches_so_far} catches`;

@@ -164,7 +164,8 @@ _ALLOWED = {
     ("numpy._core.multiarray", "scalar"), ("numpy._core.numeric", "_frombuffer"),
     ("numpy.core.numeric", "_frombuffer"),
     ("juggling_studio.sim.juggler", "Flight"), ("juggling_studio.sim.juggler", "Drop"),
-    ("juggling_studio.sim.stats", "RunStats"), ("juggling_studio.planner.solver", "_Solution"),
+    ("juggling_studio.sim.stats", "RunStats"), ("juggling_studio.sim.stats", "Tally"),
+    ("array", "array"), ("array", "_array_reconstructor"), ("juggling_studio.planner.solver", "_Solution"),
 }
 
 
@@ -198,6 +199,16 @@ def state_digest(juggler: Any) -> str:
     state = np.empty(mujoco.mj_stateSize(m, STATE_SPEC))
     mujoco.mj_getState(m, d, state, STATE_SPEC)
     return hashlib.sha256(state.tobytes()).hexdigest()[:16]
+
+
+def resident_mb() -> float:
+    """This process's resident memory (MB) from /proc (Linux); 0 where there is none."""
+    try:
+        with open("/proc/self/statm") as f:
+            pages = int(f.read().split()[1])
+        return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+    except (OSError, ValueError, IndexError):
+        return 0.0
 
 
 # ---------------------------------------------------------------------------------------------- a run's keeper
@@ -241,9 +252,14 @@ class RunCheckpoints:
             self.save(juggler, wall)
 
     def save(self, juggler: Any, wall: float, finished: str | None = None) -> None:
-        """`wall`: seconds this segment has run so far; `finished`: why the run ended (no resume then)."""
+        """`wall`: seconds this segment has run so far; `finished`: why the run ended (no resume then).
+        Each save also samples the process's resident memory (the soak's curve: segment `rss_mb`)."""
         seg = self.segments[-1]
         seg.update(to_catch=juggler.catches, to_time=round(juggler.time, 6), wall_seconds=wall)
+        samples = seg.setdefault("rss_mb", [])
+        if samples and samples[-1][0] == juggler.catches:   # the end's save right after a periodic one
+            samples.pop()
+        samples.append([juggler.catches, round(resident_mb(), 2)])
         write_checkpoint(self.path, {
             "run_id": self.run_id, "config": self.config, "every": self.every, "code": self.code,
             "segments": self.segments, "wall_seconds": self.wall_before + wall, "finished": finished,

@@ -68,34 +68,68 @@ def _undo_second_differences(d2: np.ndarray) -> np.ndarray:
     return np.cumsum(np.cumsum(d2.astype(np.int64), axis=1), axis=1).T.astype(np.float64)
 
 
-class Recorder:
-    """Collects frames and events while a juggler runs (attach it as `juggler.recorder`)."""
+BLOCK_FRAMES = 4096
+MAX_FRAMES = 180_000
+"""The recording keeps the last hour of simulated time (about 12,000 5-ball catches, 16 MB in memory):
+a million-catch walk is 85 hours, and keeping all of it grew the process by 6 GB."""
 
-    def __init__(self, juggler: Any, frame_s: float = FRAME_S) -> None:
+
+class Recorder:
+    """Collects frames and events while a juggler runs (attach it as `juggler.recorder`).
+
+    Frames are quantized as they come, into fixed blocks of int32 counts; past `max_frames` the
+    oldest block goes, with the events before the first frame kept, so memory stays bounded."""
+
+    def __init__(self, juggler: Any, frame_s: float = FRAME_S, max_frames: int | None = None) -> None:
         self.frame_s = frame_s
+        self.block = BLOCK_FRAMES
+        self.max_frames = max(int(MAX_FRAMES if max_frames is None else max_frames), self.block)
         self.balls = int(juggler.stream.balls)
         self.arm_qpos = np.asarray(juggler.scene.arm_qpos, dtype=int)
         self.ball_qpos = [int(juggler.scene.ball_qpos[b]) for b in range(self.balls)]
+        self._ball_index = np.concatenate([np.arange(a, a + 3) for a in self.ball_qpos]).astype(int)
         self.label = str(juggler.pattern)
-        self._q: list[np.ndarray] = []
-        self._b: list[np.ndarray] = []
-        self._t: list[float] = []
+        self._width = len(self.arm_qpos) + 3 * self.balls
+        self._blocks: list[np.ndarray] = []   # (block, 1 + width) int64: time in ms, then counts
+        self._fill = self.block               # frames in the last block (full: a new block is due)
         self._next_t = 0.0
         self._flights: dict[int, Any] = {}
         self.throws: list[tuple[float, int, int, int]] = []  # (time, beat, ball, throw)
         self.catches: list[tuple[float, int, int, int]] = []  # (time, beat, ball, 1 = of a real throw)
         self.drops: list[dict[str, Any]] = []
+        self.dropped_frames = 0                # frames before the window (a long run's start)
+        self.catches_before = 0                # counted catches before the first frame kept (or resumed)
+
+    @property
+    def frames(self) -> int:
+        return len(self._blocks) * self.block - (self.block - self._fill)
 
     def sample(self, juggler: Any) -> None:
         """A frame when one is due (the hook runs every 20 ms of simulated time) and new throws."""
         now = float(juggler.time)
         if now + 1e-9 >= self._next_t:
+            if self._fill == self.block:
+                self._new_block()
             qpos = juggler.data.qpos
-            self._t.append(now)
-            self._q.append(np.array(qpos[self.arm_qpos], dtype=np.float64))
-            self._b.append(np.array([qpos[a:a + 3] for a in self.ball_qpos], dtype=np.float64).reshape(-1))
+            row = self._blocks[-1][self._fill]
+            row[0] = round(now * 1000)
+            n = len(self.arm_qpos)
+            row[1:1 + n] = np.clip(np.round(qpos[self.arm_qpos] / JOINT_UNIT), -32767, 32767)
+            row[1 + n:] = np.clip(np.round(qpos[self._ball_index] / BALL_UNIT), -32767, 32767)
+            self._fill += 1
             self._next_t = now + self.frame_s - 1e-9
         self._note_flights(juggler)
+
+    def _new_block(self) -> None:
+        if self.frames >= self.max_frames and len(self._blocks) > 1:
+            self._blocks.pop(0)
+            self.dropped_frames += self.block
+            first = self._blocks[0][0, 0] / 1000.0
+            self.catches_before += sum(1 for e in self.catches if e[0] < first and e[3])
+            self.throws = [e for e in self.throws if e[0] >= first]
+            self.catches = [e for e in self.catches if e[0] >= first]
+        self._blocks.append(np.zeros((self.block, 1 + self._width), np.int64))
+        self._fill = 0
 
     def _note_flights(self, juggler: Any) -> None:
         """A ball's flight replaced by a new one: the old one was caught, the new one thrown."""
@@ -116,17 +150,19 @@ class Recorder:
     # ----- file ---------------------------------------------------------------------------------
 
     def arrays(self) -> dict[str, np.ndarray]:
-        q = np.round(np.asarray(self._q).reshape(len(self._q), -1) / JOINT_UNIT)
-        b = np.round(np.asarray(self._b).reshape(len(self._b), -1) / BALL_UNIT)
-        q = np.clip(q, -32767, 32767).astype(np.int32)
-        b = np.clip(b, -32767, 32767).astype(np.int32)
+        rows = (np.concatenate(self._blocks)[:self.frames] if self._blocks
+                else np.zeros((0, 1 + self._width), np.int64))
+        n = len(self.arm_qpos)
+        q, b = rows[:, 1:1 + n], rows[:, 1 + n:]
         meta = {"format": FORMAT, "frame_s": self.frame_s, "balls": self.balls, "label": self.label,
-                "joint_unit": JOINT_UNIT, "ball_unit": BALL_UNIT, "frames": len(self._t),
+                "joint_unit": JOINT_UNIT, "ball_unit": BALL_UNIT, "frames": len(rows),
+                "frames_before": self.dropped_frames, "catches_before": self.catches_before,
                 "arm_qpos": self.arm_qpos.tolist(), "ball_qpos": self.ball_qpos, "drops": self.drops}
         return {
             "meta": np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
-            # times in whole ms (the physics step), as differences: a constant 20, packed to nothing
-            "dt_ms": np.diff(np.round(np.asarray(self._t) * 1000).astype(np.int64), prepend=0).astype(np.int32),
+            # times in whole ms (the physics step), as differences: a constant 20, packed to nothing;
+            # the first is the absolute time of the first frame (a resumed or windowed recording's start)
+            "dt_ms": np.diff(rows[:, 0], prepend=0).astype(np.int32),
             "q2": _second_differences(q),
             "b2": _second_differences(b),
             "throws_ms": _events_ms(self.throws),
@@ -168,7 +204,13 @@ class Replay:
 
     @property
     def duration(self) -> float:
+        """The time of the last frame (the recording's end, in the run's simulated time)."""
         return float(self.t[-1]) if len(self.t) else 0.0
+
+    @property
+    def start(self) -> float:
+        """The time of the first frame: 0, or later for a resumed run or a run longer than the window."""
+        return float(self.t[0]) if len(self.t) else 0.0
 
     def index(self, t: float) -> int:
         return int(np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, max(0, len(self.t) - 1)))
@@ -180,12 +222,13 @@ class Replay:
 
     def catches_until(self, t: float) -> int:
         """Catches counted as the run counts them (of real throws) up to time t."""
-        return int(np.searchsorted(self._real_catch_times, t + 1e-9, side="right"))
+        before = int(self.meta.get("catches_before", 0))
+        return before + int(np.searchsorted(self._real_catch_times, t + 1e-9, side="right"))
 
     def summary(self) -> dict[str, Any]:
         return {
             "label": self.meta.get("label"), "balls": self.balls, "frames": len(self.t),
-            "frame_s": self.meta["frame_s"], "duration_s": round(self.duration, 3),
+            "frame_s": self.meta["frame_s"], "duration_s": round(self.duration, 3), "start_s": round(self.start, 3),
             "bytes": self.path.stat().st_size, "throws": len(self.throws),
             "catches": self.catches_until(float("inf")), "drops": self.drops,
         }

@@ -362,6 +362,8 @@ def execute_run(config: RunConfig, progress: Callable[[int, int], None] | None =
         from juggling_studio.sim.recorder import Recorder
 
         juggler.recorder = Recorder(juggler)
+        if saved is not None:
+            juggler.recorder.catches_before = int(saved["session"]["juggler"]["catches"])
     wall0 = time.perf_counter()
     stopped = False
     last = -1

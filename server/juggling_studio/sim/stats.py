@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from array import array
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -18,16 +19,40 @@ class PlanLike(Protocol):
 
 
 @dataclass
-class RunStats:
-    """What a run measures besides catches and drops (JSON-ready via `summary`)."""
+class Tally:
+    """Count, mean and maximum of a stream of figures in constant memory (a million-catch run would
+    otherwise keep millions of Python floats, and pickle them into every checkpoint)."""
 
-    plan_ms: list[float] = field(default_factory=list)
+    count: int = 0
+    total: float = 0.0
+    largest: float = float("-inf")
+
+    def add(self, value: float) -> None:
+        self.count += 1
+        self.total += value
+        self.largest = max(self.largest, value)
+
+    def summary(self) -> dict:
+        return {"count": self.count, "mean": self.total / self.count if self.count else 0.0,
+                "max": self.largest if self.count else 0.0}
+
+
+def _plan_times() -> array:
+    return array("f")   # 4 bytes a plan (float32: ms to 7 digits), percentiles over any run length
+
+
+@dataclass
+class RunStats:
+    """What a run measures besides catches and drops (JSON-ready via `summary`), in memory that
+    grows by 4 bytes a plan at most: a long walk's resident memory stays flat."""
+
+    plan_ms: array = field(default_factory=_plan_times)
     plan_failures: int = 0
     combos: Counter = field(default_factory=Counter)
-    touchdown_mm: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
+    touchdown_mm: dict[int, Tally] = field(default_factory=lambda: defaultdict(Tally))
     catches_by_throw: Counter = field(default_factory=Counter)
-    catch_mm: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
-    launch_mm_s: dict[int, list[float]] = field(default_factory=lambda: defaultdict(list))
+    catch_mm: dict[int, Tally] = field(default_factory=lambda: defaultdict(Tally))
+    launch_mm_s: dict[int, Tally] = field(default_factory=lambda: defaultdict(Tally))
     approach: Counter = field(default_factory=Counter)   # catch plans / ball past the seat / repaired
     touches: Counter = field(default_factory=Counter)    # balls touched by an arm in flight: caught / dropped
     between: Counter = field(default_factory=Counter)    # plans checked / a ball meets the funnel / repaired
@@ -56,32 +81,32 @@ class RunStats:
         self.combos[(prev, incoming, nxt)] += 1
 
     def touchdown(self, throw: int, err_m: float) -> None:
-        self.touchdown_mm[throw].append(1000.0 * err_m)
+        self.touchdown_mm[throw].add(1000.0 * err_m)
 
     def catch(self, throw: int) -> None:
         self.catches_by_throw[throw] += 1
 
     def catch_offset(self, throw: int, dist_m: float) -> None:
-        self.catch_mm[throw].append(1000.0 * dist_m)
+        self.catch_mm[throw].add(1000.0 * dist_m)
 
     def launch(self, throw: int, err_ms: float) -> None:
-        self.launch_mm_s[throw].append(1000.0 * err_ms)
+        self.launch_mm_s[throw].add(1000.0 * err_ms)
 
     def summary(self) -> dict:
-        ms = np.asarray(self.plan_ms) if self.plan_ms else np.zeros(1)
+        ms = np.asarray(self.plan_ms, dtype=np.float64) if len(self.plan_ms) else np.zeros(1)
         return {
             "planning_ms": {"count": len(self.plan_ms), "mean": float(ms.mean()), "median": float(np.median(ms)),
                             "p95": float(np.percentile(ms, 95)), "max": float(ms.max()),
                             "failures": self.plan_failures},
             "combos": [{"prev": p, "incoming": i, "next": n, "count": c}
                        for (p, i, n), c in sorted(self.combos.items())],
-            "touchdown_error_mm": {str(a): {"count": len(v), "mean": float(np.mean(v)), "max": float(np.max(v))}
+            "touchdown_error_mm": {str(a): v.summary()
                                    for a, v in sorted(self.touchdown_mm.items())},
             "catches_by_throw": {str(a): c for a, c in sorted(self.catches_by_throw.items())},
-            "catch_offset_mm": {str(a): {"count": len(v), "mean": float(np.mean(v)), "max": float(np.max(v))}
+            "catch_offset_mm": {str(a): v.summary()
                                 for a, v in sorted(self.catch_mm.items())},
             # |launch velocity - nominal v_TO| per throw height (mm/s), measured one beat after the takeoff
-            "launch_error_mm_s": {str(a): {"count": len(v), "mean": float(np.mean(v)), "max": float(np.max(v))}
+            "launch_error_mm_s": {str(a): v.summary()
                                   for a, v in sorted(self.launch_mm_s.items())},
             # catch plans, those whose first plan had the ball pass the seat between the knots before
             # the touchdown (the solver's approach check, sampled every 2 ms), and those repaired

@@ -272,8 +272,9 @@ class LiveView:
             raise ValueError("no replay is open: give the run to replay")
         if speed is not None and not 0.05 <= float(speed) <= 4.0:
             raise ValueError(f"replay speed {speed} is out of range: use 0.05 to 4")
-        if t is not None and not 0 <= float(t) <= (player.replay.duration if player else 0) + 1e-6:
-            raise ValueError(f"time {t} s is outside the recording (0 to {player.replay.duration:.2f} s)")
+        start, end = (player.replay.start, player.replay.duration) if player else (0.0, 0.0)
+        if t is not None and not start - 1e-6 <= float(t) <= end + 1e-6:
+            raise ValueError(f"time {t} s is outside the recording ({start:.2f} to {end:.2f} s)")
         if drop is not None and player is not None:
             player.check_drop(drop)
 

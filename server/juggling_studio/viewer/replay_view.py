@@ -34,7 +34,8 @@ class ReplayPlayer:
 
     @classmethod
     def open(cls, run_id: str, path: Path, model: mujoco.MjModel) -> "ReplayPlayer":
-        return cls(run_id, Replay(path), mujoco.MjData(model))
+        replay = Replay(path)
+        return cls(run_id, replay, mujoco.MjData(model), t=replay.start)
 
     def advance(self, wall_s: float) -> None:
         if self.playing:
@@ -43,7 +44,7 @@ class ReplayPlayer:
                 self.playing = False
 
     def seek(self, t: float) -> None:
-        self.t = float(np.clip(t, 0.0, self.replay.duration))
+        self.t = float(np.clip(t, self.replay.start, self.replay.duration))
 
     def check_drop(self, index: int) -> None:
         drops = self.replay.drops
@@ -100,6 +101,6 @@ class ReplayPlayer:
         r = self.replay
         return {
             "run_id": self.run_id, "label": r.meta.get("label"), "t": round(self.t, 3),
-            "duration_s": round(r.duration, 3), "playing": self.playing, "speed": self.speed,
+            "duration_s": round(r.duration, 3), "start_s": round(r.start, 3), "playing": self.playing, "speed": self.speed,
             "balls": r.balls, "catches_so_far": r.catches_until(self.t), "drops": r.drops, "focus": self.focus,
         }
