@@ -72,7 +72,7 @@ def test_sqp_multipliers_are_stationary(planner, hands) -> None:
     planner.recent.clear()
     plan = planner.plan(req)
     assert plan.status == "SQP_Converged"
-    sol = planner.recent[(*key, "full", ())]
+    sol = planner.recent[(*key, "full", ())][0]   # the newest of the kept solutions
     w, p = planner.problem.w, planner.problem.p
     grad_l = ca.Function("gl", [w, p], [ca.gradient(planner.problem.f, w), ca.jacobian(planner.problem.g, w)])
     _, pv, _ = planner.context(req)

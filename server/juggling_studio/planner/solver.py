@@ -54,6 +54,9 @@ REPAIRED_PRESETS = frozenset({"full", "no-rollout", "no-premature-contact", "no-
 # The SQP (sqp.py) is tried first from the solutions of the same triple (the previous one, then the
 # library's), whose active set is (nearly) the one sought; the fallbacks are IPOPT's. False: IPOPT only.
 SQP_ENABLED = True
+RECENT_KEPT = 4             # solutions kept per triple as warm starts (the newest first)
+# start-state distance for picking one of them: q (rad), qd (rad/s) and qdd (rad/s^2) of typical spread
+Z0_SCALE = np.array([1.0] * 4 + [0.2] * 4 + [0.02] * 4)
 OTHERS_RADIUS = 1.0         # other balls farther than this from the hand's region all cycle are ignored
 
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -144,7 +147,7 @@ class Planner:
         self._lq = _LQGuess(self.problem)
         self._fk_approach = self.hand.kinematics.map(len(APPROACH_TIMES))
         self._library: dict[tuple, _Solution] = {}
-        self.recent: dict[tuple, _Solution] = {}
+        self.recent: dict[tuple, list[_Solution]] = {}   # the newest RECENT_KEPT solutions of each triple
         self._library_key = f"{side}_{self.hand.fingerprint()}_{_problem_hash(self.problem)}"
         # build the whole library when a cycle fails with no neighbour to seed from (scene hands only)
         self.auto_library = hand is None
@@ -246,13 +249,15 @@ class Planner:
         start = self.library.get(key) if warm != "lq" else None
         if start is None and warm != "lq":   # the same triple under another preset: closer than LQ
             start = next((s for k, s in self.library.items() if k[:3] == key[:3]), None)
-        recent = self.recent.get(key) if warm == "auto" else None
-        tries = [("previous", recent)] if recent is not None else []
-        # the library's solution first through the SQP only: where that fails, the start state is far
-        # from the library's, and cold IPOPT from the LQ guess beat warm IPOPT from the library there
-        # (walk requests: 24 against 78 ms CPU median, 178 against 521 ms max, the same optima)
+        recent = self._nearest_recent(key, p[:NZ]) if warm == "auto" else None
+        # the SQP from each stored solution first (a few ms each), then IPOPT: from the previous one,
+        # else cold from the LQ guess (where the library's start state is far from this one, cold IPOPT
+        # beat warm IPOPT from the library: walk requests, 24 against 78 ms CPU median, the same optima)
+        tries = [("previous-sqp", recent)] if recent is not None else []
+        tries += [("library-sqp", start)] if start is not None else []
+        tries += [("previous", recent)] if recent is not None else []
         if start is not None:
-            tries += [("library-sqp", start), ("lq", None), ("library", start), ("continuation", start)]
+            tries += [("lq", None), ("library", start), ("continuation", start)]
         else:
             tries += [("lq", None)]
         tries += [("neighbour", None)]
@@ -282,10 +287,11 @@ class Planner:
                 tries += [("neighbour*", s) for s in self._neighbours(key, start)]
                 continue
             how = how.rstrip("*")
-            sqp_only = how == "library-sqp"
-            if sqp_only:
-                how = "library"
-            if sol is not None and (how == "previous" or sqp_only) and SQP_ENABLED:
+            sqp_only = how.endswith("-sqp")
+            how = how.removesuffix("-sqp")
+            if sqp_only and not SQP_ENABLED:
+                continue
+            if sol is not None and sqp_only:
                 attempts += 1
                 fast = self._try_sqp(sqp, p, (lbg, ubg, lbx, ubx), sol)
                 total_ms, cpu_ms = total_ms + fast[1], cpu_ms + fast[2]
@@ -316,7 +322,7 @@ class Planner:
             with self._lock:
                 # the newest solution of a triple is the best warm start for its next occurrence; the
                 # library keeps its first (from the nominal start), so fallbacks do not depend on history
-                self.recent[key] = sol
+                self.recent[key] = [sol] + self.recent.get(key, [])[:RECENT_KEPT - 1]
                 self.library.setdefault(key, sol)
         plan = self._make_plan(req, ctx, inc, enforced, p, w, evaluated, stats, total_ms, viol, ok, how, attempts)
         plan.solve_cpu_ms, plan.eval_ms = cpu_ms, eval_ms
@@ -327,6 +333,15 @@ class Planner:
                 plan = self._repair(req, plan)
         plan = between_knots.check_and_repair(self, req, plan)   # every ball vs the funnel between knots
         return plan
+
+    def _nearest_recent(self, key: tuple, z0: np.ndarray) -> _Solution | None:
+        """Of the triple's last RECENT_KEPT solutions, the one solved from the start state nearest this
+        one: the start states of one triple differ from cycle to cycle (the previous plan's end), and
+        the SQP converges from near ones (walk requests the newest one failed on: docs/planner.md)."""
+        sols = self.recent.get(key)
+        if not sols:
+            return None
+        return min(sols, key=lambda s: float(np.sum(((s.z0 - z0) * Z0_SCALE) ** 2)))
 
     def _try_sqp(self, sqp: Sqp, p, bounds, sol: _Solution) -> tuple:
         """The SQP from a stored solution: ((out, stats, w, evaluated, violation) or None, wall ms, CPU ms).

@@ -31,6 +31,8 @@ from juggling_studio.planner.problem import N_DYN, NW, NZ, Problem
 from juggling_studio.planner.timing import N_STEPS
 
 MAX_ITER = 10
+MAX_ITER_CONVERGING = 24    # iterations allowed while the steps still shrink (contracting, not wandering)
+CONTRACTING = 0.7           # each of the last steps at most this fraction of the one before
 STEP_TOL = 1e-5             # rad/s^2: largest change of a knot acceleration at convergence
 LIN_TOL = 1e-7              # largest violation of the rows at convergence (the caller checks 1e-6)
 DUAL_TOL = 1e-7             # stationarity, relative to the largest gradient component
@@ -146,6 +148,7 @@ class Sqp:
     def solve(self, p: np.ndarray, bounds, w0: np.ndarray, lam_g0: np.ndarray | None,
               lam_x0: np.ndarray | None) -> SqpResult | None:
         c = self.c
+        self.why, self.trace = "", []   # diagnostics of the last solve: why it gave up, |step|, violation
         lbg, ubg, lbx, ubx = bounds
         z0 = p[:NZ]
         lbt, ubt = lbg[N_DYN:], ubg[N_DYN:]
@@ -160,7 +163,9 @@ class Sqp:
         u = w0[c.uidx].copy()
         lam_t = np.zeros(len(lbt)) if lam_g0 is None else lam_g0[N_DYN:].copy()
         lam_q = np.concatenate([lam_t[rows], np.zeros(len(yrows)) if lam_x0 is None else lam_x0[yrows]])
-        for it in range(MAX_ITER):
+        for it in range(MAX_ITER_CONVERGING):
+            if it >= MAX_ITER and not _contracting(self.trace):
+                break
             w = c.w_of(u, z0)
             g, jt = self._jacobian(w, p)
             grad_u = c.St @ self._grad(w, p)[1]
@@ -183,6 +188,7 @@ class Sqp:
             if step is None:
                 step = _qp(h, f, a, lo, hi, eq | expect)
                 if step is None:
+                    self.why = f"qp failed at iteration {it}"
                     return None
             d, lam_q = step
             lam_t = np.zeros(len(lbt))
@@ -190,8 +196,10 @@ class Sqp:
             u = u + d
             consistent = bool(np.all((eq | (np.abs(lam_q) > ACTIVE))[expect]))
             lin_viol = max(0.0, float(np.max(lo)), float(-np.min(hi)))
+            self.trace.append((float(np.max(np.abs(d))), lin_viol, rho0))
             if np.max(np.abs(d)) < STEP_TOL and lin_viol < LIN_TOL and consistent:
                 return self._result(u, p, lam_t, lam_q[nr:], yrows, it + 1)
+        self.why = f"no convergence in {len(self.trace)} iterations"
         return None
 
     @staticmethod
@@ -218,6 +226,13 @@ class Sqp:
         r = self._grad(w, p)[1] + jt.T @ lam_t + lam_x
         mu = -c.ay_inv_t @ r[c.yidx]
         return SqpResult(w, np.concatenate([mu, lam_t]), lam_x, iterations)
+
+
+def _contracting(trace: list[tuple[float, float, int]]) -> bool:
+    """The last three steps shrank by CONTRACTING each: the iterates converge, only slowly (walk
+    requests far from the warm start took 11-14 iterations; those that wander never contract)."""
+    steps = [t[0] for t in trace[-3:]]
+    return len(steps) == 3 and steps[2] <= CONTRACTING * steps[1] and steps[1] <= CONTRACTING * steps[0]
 
 
 def _convexify(hu: np.ndarray, grad: np.ndarray, a_act: np.ndarray, r_act: np.ndarray, first: int = 0):
@@ -282,8 +297,8 @@ def _qp(h, f, a, lo, hi, keep):
     use = keep | (slack < NEAR)
     for _ in range(3):
         idx = np.flatnonzero(use)
-        d, _, flag, info = daqp.solve(h, f, np.ascontiguousarray(a[idx]), hi[idx], lo[idx],
-                                      np.where(lo[idx] == hi[idx], EQUALITY, INEQUALITY).astype(np.int32))
+        sense = np.where(lo[idx] == hi[idx], EQUALITY, INEQUALITY).astype(np.int32)
+        d, _, flag, info = daqp.solve(h, f, np.ascontiguousarray(a[idx]), hi[idx], lo[idx], sense)
         if flag < 1:
             return None
         ad = a @ d
