@@ -28,6 +28,10 @@ def test_report_shows_what_ran_and_marks_the_rest_not_run(tmp_path, monkeypatch,
     run_spec(CampaignSpec("table1", {"trial": True}, (RunConfig("pattern", ("3",), catches=4),
                                                       RunConfig("pattern", ("423",), catches=4))), workers=2)
     walks = run_spec(campaign_spec("additions", catches=8, seeds=3, presets=["full"]), workers=2)
+    # three cells of the robustness map: the idealized corner and the camera with noise and latency
+    run_spec(CampaignSpec("robustness", {"trial": True}, (
+        RunConfig("pattern", ("3",), catches=4), RunConfig("pattern", ("3",), catches=4, tracker_noise_mm=5.0),
+        RunConfig("pattern", ("3",), catches=4, tracker_noise_mm=2.0, tracker_latency_ms=30.0))), workers=2)
     out = tmp_path / "docs"
     env = dict(os.environ, JUGGLING_STUDIO_HOME=str(tmp_path / "home"))
     done = subprocess.run([sys.executable, "-m", "juggling_studio", "report", "--out", str(out)], cwd=REPO, env=env,
@@ -47,6 +51,10 @@ def test_report_shows_what_ran_and_marks_the_rest_not_run(tmp_path, monkeypatch,
     assert f"commit {walks['runs'][0]['commit']}" in text  # the source of each table is named
     assert "From the `full` walks in the report (3 walk(s) of `additions`" in text
     assert (out / "figures" / "results_fig7_touchdown_error.png").stat().st_size > 1000
+    robust = text[text.index("## Robustness map"):]
+    assert "| 0 ms | **4** | not run yet | **4** | not run yet | | not run yet |" in robust
+    assert "| 30 ms | not run yet | **4** | not run yet |" in robust
+    assert (out / "figures" / "results_robustness.png").stat().st_size > 1000
     assert str(tmp_path) not in text
     bad = subprocess.run([sys.executable, "-m", "juggling_studio", "report", "--out", str(out / "results.md")],
                          cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
@@ -60,3 +68,18 @@ def test_intervals_are_reproducible_and_contain_the_mean() -> None:
     assert a.mean_low <= a.mean == sum(values) / len(values) <= a.mean_high
     assert a.median_low <= a.median <= a.median_high and (a.minimum, a.maximum) == (0, 40)
     assert summarize([]) is None
+
+
+def test_the_robustness_map_spans_noise_latency_and_limits_from_the_idealized_corner() -> None:
+    from juggling_studio.evaluation.robustness import LATENCY_MS, NOISE_MM, ROBUST_PATTERNS
+
+    spec = campaign_spec("robustness")
+    subjects = len(ROBUST_PATTERNS) + 1   # and one walk seed
+    assert len(spec.configs) == subjects * 2 * len(LATENCY_MS) * len(NOISE_MM)
+    assert all(c.catches == 300 for c in spec.configs)
+    first = spec.configs[0].to_dict()   # every option off: the same configuration as an idealized run
+    assert first == RunConfig("pattern", ("3",), catches=300).to_dict()
+    assert {(c.tracker_noise_mm, c.tracker_latency_ms, c.torque_limits) for c in spec.configs
+            if c.patterns == ("423",)} == {(n, lat, lim) for n in NOISE_MM for lat in LATENCY_MS for lim in (False, True)}
+    with pytest.raises(ValueError, match="positive whole number"):
+        campaign_spec("robustness", seeds=0)

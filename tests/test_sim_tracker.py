@@ -52,7 +52,8 @@ def test_error_scales_with_noise():
     """At a fixed process noise the steady-state filter's error grows about as sqrt(sigma): measured
     2.5 / 3.5 / 5.1 mm at sigma = 2 / 4 / 8 mm (8 seeds, 150 Hz, 30 ms)."""
     def mean_err(noise):
-        return np.mean([_errors(TrackerConfig(enabled=True, noise_m=noise, seed=s), 0.4)[0] for s in range(8)])
+        return np.mean([_errors(TrackerConfig(enabled=True, noise_m=noise, accel_noise=2.0, seed=s), 0.4)[0]
+                        for s in range(8)])
     errs = [mean_err(n) for n in (0.002, 0.004, 0.008)]
     assert errs[0] < errs[1] < errs[2]
     assert 1.5 < errs[2] / errs[0] < 3.0
@@ -60,6 +61,15 @@ def test_error_scales_with_noise():
     lin = [np.mean([_errors(TrackerConfig(enabled=True, noise_m=n, accel_noise=0.0, seed=s), 0.4)[0]
                     for s in range(8)]) for n in (0.002, 0.008)]
     assert 3.5 < lin[1] / lin[0] < 4.5
+
+
+def test_the_default_filter_remembers_its_frames_over_a_flight():
+    """The default process noise suits the scene's drag-free balls: 0.4 s into a flight at 2 mm of noise
+    the velocity error is a few mm/s (at 2 m/s^2 it was ~25 mm/s, the filter forgetting its frames)."""
+    def vel_err(**kw):
+        return np.mean([_errors(TrackerConfig(enabled=True, noise_m=0.002, seed=s, **kw), 0.4)[1] for s in range(8)])
+    assert vel_err() < 0.010
+    assert vel_err(accel_noise=2.0) > 2 * vel_err()
 
 
 def test_latency_is_compensated_by_prediction():

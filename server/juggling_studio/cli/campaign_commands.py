@@ -23,7 +23,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
                     "in results/campaigns.sqlite under the studio home: the same command again resumes a stopped "
                     f"or killed campaign, keeping its finished runs. Campaigns: {names}.")
     camp.add_argument("name", help=", ".join(CAMPAIGNS))
-    camp.add_argument("--catches", type=int, help="target per run (default 1000; must-show's walk: 10x)")
+    camp.add_argument("--catches", type=int, help="target per run (default 1000, robustness 300; must-show's walk: 10x)")
     camp.add_argument("--seeds", type=int, help="seeds of the walks (ablations 500, additions 100, no-rollout and "
                                                 "no-premature-contact 10)")
     camp.add_argument("--presets", nargs="+", metavar="PRESET", help="only these presets (table1, transitions, "

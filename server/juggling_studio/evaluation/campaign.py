@@ -13,6 +13,7 @@ keeps each run's status in the ledger, so that it can be stopped and resumed.
   premature-contact constraints (9)-(11), 500 seeds each.
 - `additions`: the same walks with `full` and with `full` minus each of this project's additions:
   (4'), (7') and the approach repair.
+- `robustness`: camera noise x latency x torque limits (issue 12, `evaluation/robustness.py`).
 - `must-show`, `baseline`, `no-rollout`, `no-premature-contact`: the earlier checks.
 """
 
@@ -38,6 +39,7 @@ class CampaignKind:
     description: str
     presets: tuple[str, ...] = ()  # the default presets (empty: fixed by the campaign)
     seeds: int | None = None  # the default number of walk seeds (None: the campaign has no seeded walks)
+    catches: int = 1000  # the default target of catches per run
 
 
 CAMPAIGNS: dict[str, CampaignKind] = {
@@ -48,6 +50,8 @@ CAMPAIGNS: dict[str, CampaignKind] = {
                               ("no-rollout", "no-premature-contact"), seeds=500),
     "additions": CampaignKind("5-ball height-9 walks, full and full without (4'), (7'), the repair",
                               ("full", "no-takeoff-axis", "no-touchdown-axis", "no-repair"), seeds=100),
+    "robustness": CampaignKind("camera noise x latency x torque limits over 3, 423, 5 and a 5-ball walk",
+                               seeds=1, catches=300),
     "must-show": CampaignKind("the must-show patterns, two transitions, one 10x walk (full)"),
     "baseline": CampaignKind("the must-show patterns with the baseline preset"),
     "no-rollout": CampaignKind("5-ball height-9 walks without roll-out (12)", seeds=10),
@@ -98,7 +102,7 @@ def campaign_spec(name: str, catches: int | None = None, seeds: int | None = Non
     kind = CAMPAIGNS.get(name)
     if kind is None:
         raise ValueError(f"unknown campaign {name!r}: use one of {', '.join(CAMPAIGNS)}")
-    catches = 1000 if catches is None else catches
+    catches = kind.catches if catches is None else catches
     if not isinstance(catches, int) or isinstance(catches, bool) or catches < 1:
         raise ValueError(f"catches must be a positive whole number, got {catches!r}")
     if seeds is not None and kind.seeds is None:
@@ -139,6 +143,10 @@ def _configs(name: str, catches: int, seeds: int, presets: tuple[str, ...]) -> l
         return [RunConfig("between", pair, catches=catches, preset=pr) for pr in presets for pair in transition_pairs()]
     if name in ("ablations", "additions"):
         return [RunConfig("walk", (), catches=catches, preset=pr, seed=s, **WALK) for pr in presets for s in range(seeds)]
+    if name == "robustness":
+        from juggling_studio.evaluation.robustness import robustness_configs
+
+        return robustness_configs(catches, seeds)
     if name in ("no-rollout", "no-premature-contact"):  # paper III-C: walks fail after 57 and 7 catches
         return [RunConfig("walk", (), catches=catches, preset=name, seed=s, **WALK) for s in range(seeds)]
     if name == "baseline":

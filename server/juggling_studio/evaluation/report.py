@@ -18,6 +18,7 @@ from juggling_studio.evaluation.campaign import CAMPAIGNS, table1_patterns, tran
 from juggling_studio.evaluation.ledger import DONE, Ledger
 from juggling_studio.evaluation.provenance import REPO_DIR, code_commit
 from juggling_studio.evaluation.stats import summarize
+from juggling_studio.sim.runs import WORLD_DEFAULTS
 
 # The paper's numbers (section III), quoted, with where they stand.
 PAPER = {
@@ -53,8 +54,11 @@ class Evidence:
 
 def _key(config: dict[str, Any]) -> str:
     """A configuration without its target: the thing a table has one cell for."""
-    fields = ("kind", "patterns", "balls", "max_height", "preset", "seed")
-    return json.dumps([list(config[f]) if f == "patterns" else config.get(f) for f in fields])
+    fields = ("kind", "patterns", "balls", "max_height", "preset", "seed", *CELL_DEFAULTS)
+    return json.dumps([list(config[f]) if f == "patterns" else config.get(f, CELL_DEFAULTS.get(f)) for f in fields])
+
+
+CELL_DEFAULTS = {**WORLD_DEFAULTS, "ball_collisions": False}   # options a cell has unless it says otherwise
 
 
 def gather(ledger: Ledger, name: str) -> Evidence:
@@ -69,7 +73,7 @@ def gather(ledger: Ledger, name: str) -> Evidence:
             key = _key({**run["config"], "patterns": run["config"]["patterns"]})
             old = ev.rows.get(key)
             if old is None or (row["target"], run["finished"]) > (old["target"], old["_finished"]):
-                ev.rows[key] = {**row, "_finished": run["finished"], "_campaign": c["id"]}
+                ev.rows[key] = {**row, "config": run["config"], "_finished": run["finished"], "_campaign": c["id"]}
     used = {r["_campaign"] for r in ev.rows.values()}
     for c in ledger.list(name, limit=1000):
         if c["id"] in used:
@@ -274,11 +278,15 @@ def default_out_dir() -> Path:
 def write_report(out: Path, ledger: Ledger | None = None) -> list[Path]:
     """Write `out/results.md` and `out/figures/results_*.png`; answers the files written."""
     from juggling_studio.evaluation.report_figures import figures
+    from juggling_studio.evaluation.robustness import plot_robustness, robustness_section
 
     ledger = ledger or Ledger()
-    names = ("table1", "transitions", "ablations", "additions", "must-show")
+    names = ("table1", "transitions", "ablations", "additions", "robustness", "must-show")
     evs = {n: gather(ledger, n) for n in names}
     figs = figures(evs, out / "figures")
+    robust = list(evs["robustness"].rows.values())
+    if robust:
+        figs["robustness"] = plot_robustness(robust, out / "figures" / "results_robustness.png")
     rel = {k: f"figures/{p.name}" for k, p in figs.items() if isinstance(p, Path)}
     text = [
         "# Results: the paper's section III, measured here\n",
@@ -291,6 +299,8 @@ def write_report(out: Path, ledger: Ledger | None = None) -> list[Path]:
         transitions_section(evs["transitions"], rel.get("transitions")),
         walks_section(evs),
         ablations_section(evs["ablations"]),
+        robustness_section(robust, "figures/results_robustness.png" if robust else None,
+                           provenance(evs["robustness"])),
         "## Figures 6 and 7\n",
     ]
     if "fig6" in rel:

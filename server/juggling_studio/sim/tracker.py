@@ -30,7 +30,10 @@ class TrackerConfig:
     rate_hz: float = 150.0           # camera frames per second
     noise_m: float = 0.003           # sigma of each position coordinate
     latency_s: float = 0.030         # frame taken -> frame available
-    accel_noise: float = 2.0         # m/s^2, white-acceleration process noise (spin, drag, model error)
+    # m/s^2, white-acceleration process noise: the scene's balls fly without drag, so only the 1 ms
+    # integrator's model error is left. At 2 m/s^2 the filter forgot its frames after ~0.1 s: 25 mm/s
+    # median velocity error at 2 mm noise 0.4 s into a flight, against 3.5 mm/s at 0.1 (docs/simulation.md)
+    accel_noise: float = 0.1
     init_speed_sigma: float = 5.0    # m/s, prior on the velocity of a ball first seen
     seed: int = 0
 
