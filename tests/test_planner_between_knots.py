@@ -78,7 +78,28 @@ def test_funnel_profile_matches_the_scene() -> None:
     assert far[0] > 0.3
 
 
-def test_recorded_rim_hit_is_found_where_the_fine_sampling_finds_it(monkeypatch) -> None:
+@pytest.fixture
+def recorded_bound(monkeypatch):
+    """(9)'s bound for the just-released ball as it was when the mode was recorded (0.09 m, below the rim's
+    93.3 mm reach): the check and its repair are tested where the mode happens."""
+    from juggling_studio.planner import constraints
+
+    monkeypatch.setattr(constraints, "D_IN_HAND", 0.09)
+
+
+def test_the_released_ball_bound_clears_the_rim_without_a_repair() -> None:
+    """The cause fixed: at today's bound (rim reach + 6.7 mm) the recorded request plans clear of the rim."""
+    from juggling_studio.planner.constraints import D_IN_HAND
+
+    planner = default_planner("right")
+    req = load_request(RIM_HIT)
+    plan = planner.plan(req)
+    assert D_IN_HAND >= 0.0933 + 0.005
+    assert plan.success and not plan.between["failures"] and "repaired" not in plan.between
+    assert fine_rim_clearance(planner, plan, released(plan, req)) > 0.005
+
+
+def test_recorded_rim_hit_is_found_where_the_fine_sampling_finds_it(monkeypatch, recorded_bound) -> None:
     monkeypatch.setattr(bk, "REPAIRED_PRESETS", frozenset())
     planner = default_planner("right")
     req = load_request(RIM_HIT)
@@ -91,7 +112,7 @@ def test_recorded_rim_hit_is_found_where_the_fine_sampling_finds_it(monkeypatch)
     assert abs(fine_rim_clearance(planner, plan, released(plan, req)) - fail["clearance"]) < 0.0005
 
 
-def test_recorded_rim_hit_is_repaired_by_tightening_premature_contact() -> None:
+def test_recorded_rim_hit_is_repaired_by_tightening_premature_contact(recorded_bound) -> None:
     planner = default_planner("right")
     req = load_request(RIM_HIT)
     plan = planner.plan(req)
@@ -102,7 +123,7 @@ def test_recorded_rim_hit_is_repaired_by_tightening_premature_contact() -> None:
     assert plan.record("premature-contact").enforced and plan.approach["depth"] >= 0.0
 
 
-def test_baseline_is_not_repaired() -> None:
+def test_baseline_is_not_repaired(recorded_bound) -> None:
     planner = default_planner("right")
     plan = planner.plan(replace(load_request(RIM_HIT), preset="baseline"))
     assert plan.success and plan.between is not None and "repaired" not in plan.between

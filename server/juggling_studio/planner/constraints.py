@@ -51,8 +51,10 @@ QD_MAX = 20.0               # rad/s, every joint (a 3-to-9 transition needs ~14 
 D_CONTACT = 0.15            # m, ball centre to hand site: funnel radius 0.05 + ball radius 0.0375 + margin
 APPROACH_FRACTION = 0.5
 J_DEPART = 1000.0           # m/s^3
-D_IN_HAND = 0.09            # m: the just-released ball clears the rim: funnel radius 0.05 + ball radius
-                            # 0.0375 (the sim hit a rising 2-ball at 70 mm with 0.06)
+D_IN_HAND = 0.10            # m: the just-released ball clears the rim: its edge is 55.8 mm from the site, plus
+                            # the ball radius 0.0375 = 93.3 mm, plus 6.7 mm (at 0.09 a ball held at the bound
+                            # towards the edge touched it: the walk drop of docs/simulation.md; the sim hit
+                            # a rising 2-ball at 70 mm with 0.06)
 D_NEAR = 0.10               # a ball closer than this to the hand at t = 0 is "in the hand"
 # Incoming-3 schedules (10)(11): the hand stays below the incoming 3-ball and horizontally within
 # D_HORZ_0 + S_HORZ (t_TD - t) of it, so it goes under it, never over and around.

@@ -148,7 +148,7 @@ class Planner:
         self._fk_approach = self.hand.kinematics.map(len(APPROACH_TIMES))
         self._library: dict[tuple, _Solution] = {}
         self.recent: dict[tuple, list[_Solution]] = {}   # the newest RECENT_KEPT solutions of each triple
-        self._library_key = f"{side}_{self.hand.fingerprint()}_{_problem_hash(self.problem)}"
+        self._library_key = f"{side}_{self.hand.fingerprint()}_{_problem_hash(self.problem)}_{_bounds_hash()}"
         # build the whole library when a cycle fails with no neighbour to seed from (scene hands only)
         self.auto_library = hand is None
         self._load_library()
@@ -518,6 +518,19 @@ def _parse_key(base: str) -> tuple:
     parts = base[2:].split("_")
     return (int(parts[0]), int(parts[1]), int(parts[2]), parts[3].replace("~", "-"),
             tuple(s.replace("~", "-") for s in parts[4:]))
+
+
+def _bounds_hash() -> str:
+    """The constants the rows' bounds are made of (constraints.py: distances, angles, margins). They
+    are not in the compiled problem, but the library's solutions depend on them: a change of one (the
+    released ball's 0.09 -> 0.10 m) must not leave runs warm-started from the old optima."""
+    import hashlib
+    import json
+
+    from juggling_studio.planner import constraints
+
+    values = {k: v for k, v in vars(constraints).items() if k.isupper() and isinstance(v, (int, float))}
+    return hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()[:8]
 
 
 def _problem_hash(problem: Problem) -> str:
