@@ -149,8 +149,11 @@ class Planner:
         self._library: dict[tuple, _Solution] = {}
         self.recent: dict[tuple, list[_Solution]] = {}   # the newest RECENT_KEPT solutions of each triple
         self._library_key = f"{side}_{self.hand.fingerprint()}_{_problem_hash(self.problem)}_{_bounds_hash()}"
-        # build the whole library when a cycle fails with no neighbour to seed from (scene hands only)
-        self.auto_library = hand is None
+        # build the whole library when a cycle fails with no neighbour to seed from (scene hands only).
+        # Not under limit constraints: most triples are beyond the motors there (docs/robot.md), so the
+        # build was 422 long failing solves inside the first refused cycle (`run 423 --torque-limits` sat
+        # in it for minutes), and it left later runs a different warm-start library than the first had
+        self.auto_library = hand is None and not extra_constraints
         self._load_library()
 
     def _set_solvers(self, library) -> None:
