@@ -8,11 +8,13 @@ import mujoco
 import numpy as np
 import pytest
 
+from juggling_studio.siteswap.timing import Timing
 from juggling_studio.robot.kinematics import hand_kinematics
 from juggling_studio.robot.model import load_mujoco, mujoco_joint_ids
 from juggling_studio.robot.reachability import main as reachability_main, report
 from juggling_studio.robot.scene import SIDES, SceneParams
-from juggling_studio.robot.switches import (AXIS_TOLERANCE_DEG, ROBOT_THROWS, angle_deg, catching_side, takeoff_configuration,
+from juggling_studio.robot.switches import (AXIS_TOLERANCE_DEG, CROSSING_EVENS, CROSSING_LIFT, ROBOT_THROWS, angle_deg,
+                                   catching_side, takeoff_configuration,
                                    takeoff_pos, takeoff_velocity, touchdown_configuration, touchdown_pos,
                                    touchdown_velocity)
 
@@ -36,6 +38,39 @@ def test_eq1_ball_lands_on_the_catching_hand(side, throw):
     assert np.allclose(land, touchdown_pos(catching_side(side, throw)), atol=1e-12)
     assert catching_side(side, throw) == (side if throw % 2 == 0 else ({"left": "right", "right": "left"}[side]))
     assert np.allclose(touchdown_velocity(side, throw), v + np.array([0, 0, -9.81]) * t)
+
+
+@pytest.mark.parametrize("side", SIDES)
+@pytest.mark.parametrize("throw", CROSSING_EVENS)
+def test_a_crossing_even_lands_in_the_other_hand(side, throw):
+    """Sync's crossing evens ("4x"): the x, not the parity, sends them across, released off the takeoff point."""
+    other = {"left": "right", "right": "left"}[side]
+    t = (int(throw[:-1]) - 1) * 0.24
+    land = takeoff_pos(side, throw) + takeoff_velocity(side, throw) * t + 0.5 * np.array([0, 0, -9.81]) * t * t
+    assert catching_side(side, throw) == other
+    assert np.allclose(land, touchdown_pos(other, throw), atol=1e-12)
+    assert np.allclose(touchdown_pos(other, throw), touchdown_pos(other))      # caught at the usual point
+    assert takeoff_pos(side, throw)[2] - takeoff_pos(side)[2] == pytest.approx(CROSSING_LIFT * (1 if side == "left" else -1))
+    assert takeoff_configuration(side, throw).ok and touchdown_configuration(other, throw).ok
+
+
+@pytest.mark.parametrize("throw", CROSSING_EVENS)
+def test_equal_crossings_thrown_together_pass_each_other(throw):
+    """(4x,4x): from mirror-image takeoff points the two balls would meet at y = 0 at the same instant;
+    released 2 * CROSSING_LIFT apart in height they pass more than a ball's diameter (75 mm) apart."""
+    ts = np.linspace(0.0, (int(throw[:-1]) - 1) * 0.24, 4001)[:, None]
+
+    def path(side, start):
+        return start + takeoff_velocity(side, throw) * ts + 0.5 * np.array([0, 0, -9.81]) * ts ** 2
+
+    apart = np.linalg.norm(path("left", takeoff_pos("left", throw)) - path("right", takeoff_pos("right", throw)), axis=1)
+    assert apart.min() > 0.1
+    # thrown from the switch points themselves (eq. 1 to the other hand's touchdown point) they would meet
+    timing, h = Timing(), int(throw[:-1])
+    plain = [takeoff_pos(s) + timing.takeoff_velocity(h, takeoff_pos(s), touchdown_pos(o)) * ts
+             + 0.5 * np.array([0, 0, -9.81]) * ts ** 2 for s, o in (("left", "right"), ("right", "left"))]
+    assert np.linalg.norm(plain[0] - plain[1], axis=1).min() < 1e-3
+    assert catching_side("left", 4) == "left" and catching_side("left", 5) == "right"   # vanilla: the parity
 
 
 def test_nine_throw_speed_and_apex():

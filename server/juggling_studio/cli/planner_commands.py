@@ -13,9 +13,11 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     from juggling_studio.planner.constraints import PRESETS
 
     p = commands.add_parser("plan", help="plan one hand cycle (takeoff to takeoff) and print its constraints")
-    p.add_argument("--prev", type=int, required=True, help="the throw just done (0, 2..9)")
-    p.add_argument("--incoming", type=int, required=True, help="the throw caught in this cycle (0: none)")
-    p.add_argument("--next", type=int, required=True, help="the throw closing this cycle (0, 2..9)")
+    p.add_argument("--prev", type=_throw_arg, required=True, help="the throw just done (0, 2..9; with --sync 4x too)")
+    p.add_argument("--incoming", type=_throw_arg, required=True, help="the throw caught in this cycle (0: none)")
+    p.add_argument("--next", type=_throw_arg, required=True, help="the throw closing this cycle (0, 2..9)")
+    p.add_argument("--sync", action="store_true", help="a cycle of a sync pattern (both hands throw at once; "
+                                                       "crossing evens 2x-8x)")
     p.add_argument("--side", choices=("left", "right"), default="right")
     p.add_argument("--preset", choices=sorted(PRESETS), default="full")
     p.add_argument("--disable", action="append", default=[], metavar="NAME", help="switch a constraint off")
@@ -26,15 +28,30 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     b.add_argument("--preset", choices=sorted(PRESETS), default="full")
     b.add_argument("--side", choices=("left", "right"), default="right")
     b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--sync", action="store_true",
+                   help="the triples of sync patterns (throws 0, 2, 4, 6, 8, 2x, 4x, 6x, 8x) instead")
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=_bench)
 
 
+def _throw_arg(text: str):
+    from juggling_studio.siteswap.throws import parse_robot_throw
+
+    try:
+        return parse_robot_throw(text.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a throw: give 0, 2..9 or a crossing even 2x, 4x, 6x, 8x") from None
+
+
 def _triple(args) -> tuple:
-    from juggling_studio.planner.scenarios import scenarios
+    from juggling_studio.planner.bench import scenario_table
 
     key = (args.prev, args.incoming, args.next)
-    table = scenarios()
+    table, _ = scenario_table(args.side, args.sync)
+    if args.sync and key not in table:
+        raise UsageError(
+            f"(prev {args.prev}, incoming {args.incoming}, next {args.next}) does not occur in sync siteswaps with "
+            "throws 0, 2, 4, 6, 8, 2x, 4x, 6x, 8x: run `juggling-studio bench planner --sync` for the list")
     if key not in table:
         raise UsageError(
             f"(prev {args.prev}, incoming {args.incoming}, next {args.next}) does not occur in vanilla siteswaps "
@@ -45,8 +62,8 @@ def _triple(args) -> tuple:
 
 def _plan(args: argparse.Namespace) -> int:
     from juggling_studio.planner import CycleRequest, PlanningError
+    from juggling_studio.planner.bench import scenario_table
     from juggling_studio.planner.hand import from_robot
-    from juggling_studio.planner.scenarios import ball_arcs
     from juggling_studio.planner.solver import default_planner
 
     from juggling_studio.planner.constraints import constraint_names
@@ -58,7 +75,7 @@ def _plan(args: argparse.Namespace) -> int:
     key, sc = _triple(args)
     planner = default_planner(args.side)
     hands = {s: from_robot(s) for s in ("left", "right")}
-    inc, others = ball_arcs(sc, hands, args.side)
+    inc, others = scenario_table(args.side, args.sync)[1](sc, hands, args.side)
     q0, qd0, qdd0 = planner.nominal_start(args.prev)
     try:
         plan = planner.plan(CycleRequest(args.side, q0, qd0, qdd0, args.prev, args.next, inc, others,
@@ -87,12 +104,12 @@ def _bench(args: argparse.Namespace) -> int:
     def bar(total: int, desc: str):
         return progress_bar(total, desc, "cycle", mininterval=1.0)
 
-    result = bench.run(args.preset, args.side, seed=args.seed, progress_factory=bar)
+    result = bench.run(args.preset, args.side, seed=args.seed, progress_factory=bar, sync=args.sync)
     d = result.to_dict()
     if args.json:
         print(json.dumps(d, indent=1))
         return 0
-    print(f"preset {d['preset']}, {d['side']} hand, one core")
+    print(f"preset {d['preset']}, {d['side']} hand, one core" + (", sync triples" if d["sync"] else ""))
     print(f"combos         {d['combos']}")
     print(f"success_rate   {d['success_rate']:.4f}")
     print(f"max_violation  {d['max_violation']:.2e}")

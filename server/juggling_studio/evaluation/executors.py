@@ -59,12 +59,12 @@ def execute_payload(run_id: str, config: dict[str, Any], report: Callable[[int],
     return out
 
 
-def prepare_planners(presets: Iterable[str]) -> dict[str, int]:
+def prepare_planners(presets: Iterable[str], sync: bool = False) -> dict[str, int]:
     """Make sure both hands' warm-start libraries hold every throw triple of each preset, on disk,
     before any run starts. A run that meets a triple it cannot solve otherwise builds the missing
     library and saves it, and every run started after that would begin from a different snapshot:
     building them first keeps each run a function of its configuration alone. Answers the triples
-    solved per preset (0 when the libraries were complete)."""
+    solved per preset (0 when the libraries were complete). `sync`: the sync triples' too."""
     from juggling_studio.planner import Planner
     from juggling_studio.planner.bench import build_library
 
@@ -76,6 +76,8 @@ def prepare_planners(presets: Iterable[str]) -> dict[str, int]:
         for planner in planners.values():
             before = len(planner.library)
             build_library(planner, hands, preset)
+            if sync:
+                build_library(planner, hands, preset, sync=True)
             solved[preset] += len(planner.library) - before
     return solved
 

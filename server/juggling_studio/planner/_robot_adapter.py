@@ -9,7 +9,8 @@ import casadi as ca
 import numpy as np
 
 from juggling_studio.planner.hand import HandModel
-from juggling_studio.planner.timing import THROW_HEIGHTS as THROWS
+from juggling_studio.planner.timing import ALL_THROWS as THROWS
+from juggling_studio.siteswap.throws import RobotThrow, throw_height
 Points = tuple[tuple[float, ...], tuple[float, ...]]   # (touchdown, takeoff) of one hand
 
 
@@ -38,32 +39,42 @@ def _hand_model(side: str, points) -> HandModel:
         to = {s: np.asarray(pts[s][1], float) for s in pts}
     timing = Timing()
 
-    def v_takeoff(s: str, a: int) -> np.ndarray:
-        return timing.takeoff_velocity(a, to[s], td[sw.catching_side(s, a)])
+    def to_point(s: str, a: RobotThrow) -> np.ndarray:
+        """Takeoff point of `a` from hand s (a crossing even's is shifted: robot/switches.py)."""
+        return to[s] + sw.crossing_shift(s, a) if a in sw.CROSSING_EVENS else to[s]
+
+    def td_point(s: str, a: RobotThrow) -> np.ndarray:
+        """Touchdown point of an incoming `a` caught by hand s."""
+        return td[s] + sw.crossing_shift(sw.thrower_side(s, a), a, "touchdown") if a in sw.CROSSING_EVENS else td[s]
+
+    def v_takeoff(s: str, a: RobotThrow) -> np.ndarray:
+        return timing.takeoff_velocity(throw_height(a), to_point(s, a), td_point(sw.catching_side(s, a), a))
 
     v_to = {a: v_takeoff(side, a) if a else np.zeros(3) for a in THROWS}
 
-    def takeoff_pose(a: int) -> np.ndarray:
-        return sw.solve_ik(hk, to[side], v_to[a] if a else np.array([0.0, 0.0, 1.0])).q
+    def takeoff_pose(a: RobotThrow) -> np.ndarray:
+        return sw.solve_ik(hk, to_point(side, a), v_to[a] if a else np.array([0.0, 0.0, 1.0])).q
 
-    def touchdown_pose(a: int) -> np.ndarray:
+    def touchdown_pose(a: RobotThrow) -> np.ndarray:
         thrower = sw.thrower_side(side, a) if a else side
-        axis = -(v_takeoff(thrower, a) + sw.GRAVITY * timing.flight_time(a)) if a else np.array([0, 0, 1.0])
-        return sw.solve_ik(hk, td[side], axis).q
+        axis = (-(v_takeoff(thrower, a) + sw.GRAVITY * timing.flight_time(throw_height(a))) if a
+                else np.array([0, 0, 1.0]))
+        return sw.solve_ik(hk, td_point(side, a), axis).q
 
     return HandModel(side, kin, hk.q_min.copy(), hk.q_max.copy(), td[side], to[side],
-                     lambda a: v_to[a].copy(), _PerThrow(touchdown_pose), _PerThrow(takeoff_pose))
+                     lambda a: v_to[a].copy(), _PerThrow(touchdown_pose), _PerThrow(takeoff_pose),
+                     lambda a: to_point(side, a), lambda a: td_point(side, a))
 
 
 class _PerThrow(dict):
     """Throw -> IK posture, solved on first use: all 18 of a hand cost seconds at start-up, and a
     cascade needs two of them (the studio's first juggle waits for them)."""
 
-    def __init__(self, solve: Callable[[int], np.ndarray]):
+    def __init__(self, solve: Callable[[RobotThrow], np.ndarray]):
         super().__init__()
         self._solve = solve
 
-    def __missing__(self, throw: int) -> np.ndarray:
+    def __missing__(self, throw: RobotThrow) -> np.ndarray:
         if throw not in THROWS:
             raise KeyError(throw)
         self[throw] = q = self._solve(throw)

@@ -1,4 +1,5 @@
-"""Planner benchmark: every (previous, incoming, next) triple of vanilla siteswaps with throws {0, 2..9}.
+"""Planner benchmark: every (previous, incoming, next) triple of vanilla siteswaps with throws {0, 2..9}, or
+with `sync` those of sync siteswaps with throws {0, 2, 4, 6, 8, 2x, 4x, 6x, 8x} (`sync_scenarios`).
 
 Per triple: the balls in flight of a representative juggling state (`scenarios`), measured at the
 planning time with small seeded errors (5 mm, 2 cm/s), and a start state that is the end of the
@@ -17,8 +18,9 @@ import numpy as np
 
 from juggling_studio.planner import BallArc, CycleRequest
 from juggling_studio.planner.hand import HandModel, from_robot
-from juggling_studio.planner.scenarios import ball_arcs, scenarios
+from juggling_studio.planner.scenarios import Scenario, ball_arcs, scenarios
 from juggling_studio.planner.solver import Planner
+from juggling_studio.planner.sync_scenarios import sync_ball_arcs, sync_scenarios
 
 POS_NOISE = 0.005
 VEL_NOISE = 0.02
@@ -63,36 +65,45 @@ class BenchResult:
     library_build_s: float
     warm_fallbacks: int
     failures: list
+    sync: bool = False
+
 
     def to_dict(self) -> dict:
         return dict(self.__dict__)
 
 
-def build_library(planner: Planner, hands: dict[str, HandModel], preset: str, progress=None) -> float:
+def scenario_table(side: str, sync: bool = False) -> tuple[dict[tuple, Scenario], object]:
+    """The triples' scenarios and their ball-arc function, vanilla or sync."""
+    return (sync_scenarios(side), sync_ball_arcs) if sync else (scenarios(), ball_arcs)
+
+
+def build_library(planner: Planner, hands: dict[str, HandModel], preset: str, progress=None,
+                  sync: bool = False) -> float:
     """Solve every missing triple from the nominal takeoff state (cold, LQ guess); save; seconds taken."""
     t0 = time.perf_counter()
-    todo = [k for k in scenarios() if (k[0], k[1], k[2], preset, ()) not in planner.library]
+    table, arcs_of = scenario_table(planner.side, sync)
+    todo = [k for k in table if (k[0], k[1], k[2], preset, ()) not in planner.library]
     for key in todo:
-        sc = scenarios()[key]
-        inc, others = ball_arcs(sc, hands, planner.side)
+        sc = table[key]
+        inc, others = arcs_of(sc, hands, planner.side)
         q0, qd0, qdd0 = planner.nominal_start(sc.prev)
         planner.plan(CycleRequest(planner.side, q0, qd0, qdd0, sc.prev, sc.next, inc, others, preset=preset,
                                   incoming_throw=sc.incoming or None), warm="lq")
         if progress:
             progress(1)
     if todo:
-        planner.save_library()
+        planner.save_library(sync=True if sync else None)
     return time.perf_counter() - t0
 
 
 def run(preset: str = "full", side: str = "right", hands: dict[str, HandModel] | None = None,
-        seed: int = 0, progress_factory=None, planner: Planner | None = None) -> BenchResult:
+        seed: int = 0, progress_factory=None, planner: Planner | None = None, sync: bool = False) -> BenchResult:
     pin_one_core()
     hands = hands or {s: from_robot(s) for s in ("left", "right")}
     planner = planner or Planner(side, hand=hands[side], compiled="wait")
-    table = scenarios()
+    table, arcs_of = scenario_table(side, sync)
     bar = progress_factory(len(table), "library") if progress_factory else None
-    lib_s = build_library(planner, hands, preset, bar.update if bar else None)
+    lib_s = build_library(planner, hands, preset, bar.update if bar else None, sync=sync)
     if bar:
         bar.close()
     rng = np.random.default_rng(seed)
@@ -111,7 +122,7 @@ def run(preset: str = "full", side: str = "right", hands: dict[str, HandModel] |
             q0, qd0, qdd0 = z[0:4], z[4:8], z[8:12]
         else:
             q0, qd0, qdd0 = planner.nominal_start(sc.prev)
-        inc, others = ball_arcs(sc, hands, side)
+        inc, others = arcs_of(sc, hands, side)
         req = CycleRequest(side, q0, qd0, qdd0, sc.prev, sc.next, _noisy(inc, rng),
                            [_noisy(a, rng) for a in others], preset=preset, incoming_throw=sc.incoming or None)
         t0 = time.perf_counter()
@@ -137,5 +148,5 @@ def run(preset: str = "full", side: str = "right", hands: dict[str, HandModel] |
         preset=preset, side=side, median_iterations=float(np.median(iters)),
         median_overhead_ms=float(np.median(overhead)), median_cpu_ms=float(np.median(cpu)),
         median_eval_ms=float(np.median(evals)), library_build_s=lib_s, warm_fallbacks=fallbacks,
-        failures=failures,
+        failures=failures, sync=sync,
     )

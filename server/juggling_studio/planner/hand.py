@@ -9,6 +9,8 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
+from juggling_studio.siteswap.throws import RobotThrow
+
 
 @dataclass
 class HandModel:
@@ -20,9 +22,21 @@ class HandModel:
     q_upper: np.ndarray
     b_touchdown: np.ndarray
     b_takeoff: np.ndarray
-    takeoff_velocity: Callable[[int], np.ndarray]    # per throw (eq. 1); zero for a 0-throw
-    q_touchdown: dict[int, np.ndarray]               # per incoming throw (0: none): nominal IK, initial guesses
-    q_takeoff: dict[int, np.ndarray]                 # per throw: the funnel along its takeoff velocity
+    takeoff_velocity: Callable[[RobotThrow], np.ndarray]    # per throw (eq. 1); zero for a 0-throw
+    q_touchdown: dict[RobotThrow, np.ndarray]               # per incoming throw (0: none): nominal IK, initial guesses
+    q_takeoff: dict[RobotThrow, np.ndarray]                 # per throw: the funnel along its takeoff velocity
+    # where a throw leaves / an incoming throw arrives, when not at b_takeoff / b_touchdown: the crossing
+    # evens of sync patterns fly in front of or behind the switch points (robot/switches.py); None: never
+    takeoff_point: Callable[[RobotThrow], np.ndarray] | None = None
+    touchdown_point: Callable[[RobotThrow], np.ndarray] | None = None
+
+    def takeoff_of(self, throw: RobotThrow) -> np.ndarray:
+        """The takeoff point of `throw` (the throw-position row's target)."""
+        return self.b_takeoff if self.takeoff_point is None else self.takeoff_point(throw)
+
+    def touchdown_of(self, throw: RobotThrow) -> np.ndarray:
+        """The nominal touchdown point of an incoming `throw`."""
+        return self.b_touchdown if self.touchdown_point is None else self.touchdown_point(throw)
 
     def fingerprint(self) -> str:
         """Hash of everything that enters the compiled problem (not the switches: they are bounds)."""

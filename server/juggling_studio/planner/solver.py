@@ -30,10 +30,14 @@ from juggling_studio.planner.hand import HandModel, from_robot
 from juggling_studio.planner.plan import ConstraintRecord, Plan
 from juggling_studio.planner.problem import BLOCKS, N_DYN, NP, NW, NZ, P_DIR, P_NOMINAL, Problem
 from juggling_studio.planner.sqp import Sqp
-from juggling_studio.planner.timing import BEAT, GRAVITY, H, K_TD, KNOT_TIMES, N_STEPS, THROW_HEIGHTS, T_TD, VACANT_KNOTS
+from juggling_studio.planner.timing import (
+    ALL_THROWS, BEAT, GRAVITY, H, K_TD, KNOT_TIMES, N_STEPS, THROW_HEIGHTS, T_TD, VACANT_KNOTS,
+)
 from juggling_studio.paths import cache_dir
+from juggling_studio.robot.switches import crossing_geometry_key
+from juggling_studio.siteswap.throws import is_crossing_even, parse_robot_throw, throw_crosses, throw_height
 
-VALID_THROWS = THROW_HEIGHTS
+VALID_THROWS = ALL_THROWS   # 0, 2..9 and the crossing evens "2x".."8x" of sync patterns
 CONTINUATION_STEPS = 4      # solves of the start-state continuation fallback (3 intermediate + final)
 TOL = 1e-6                  # largest constraint violation of a successful plan (m, m/s, rad, ...)
 # The approach check: the incoming ball's depth above the seat and the closing speed, sampled every
@@ -126,7 +130,8 @@ class Planner:
         if mode != "background":
             # the IK postures are solved on first use (~0.1 s each, 18 per hand): a run solves them all
             # now, so that no plan of it waits for one; the live view juggles a cascade without them
-            for throw in VALID_THROWS:
+            # (the crossing evens' postures only when a sync pattern first throws one)
+            for throw in THROW_HEIGHTS:
                 self.hand.q_touchdown[throw], self.hand.q_takeoff[throw]
         # issue 12: optional constraints (dynamics_constraints.limit_constraints) make a separate problem
         self.problem = Problem(self.hand, CONSTRAINTS + tuple(extra_constraints))
@@ -213,7 +218,7 @@ class Planner:
         p[P_DIR:P_DIR + 3] = v_to / np.linalg.norm(v_to) if req.next_throw else np.array([0, 0, 1.0])
         p[P_NOMINAL:P_NOMINAL + NZ] = np.concatenate(self._lq.terminal(self.hand, req.next_throw))
         speed = float(np.linalg.norm(req.incoming.at(T_TD)[1])) if req.incoming is not None else 0.0
-        ctx = CycleContext(req.prev_throw, inc_throw, req.next_throw, self.hand.b_takeoff, v_to, active,
+        ctx = CycleContext(req.prev_throw, inc_throw, req.next_throw, self.hand.takeoff_of(req.next_throw), v_to, active,
                            in_hand, self.hand.q_lower, self.hand.q_upper, speed)
         return ctx, p, inc_throw
 
@@ -276,7 +281,7 @@ class Planner:
             if how == "neighbour":   # homotopy seeds, only when everything else failed
                 # not while uncompiled: 422 SX-evaluated solves would stall the juggling for minutes
                 if not self._neighbours(key, start) and self.auto_library and self.compiled:
-                    self._build_library(req.preset)   # once: seeds for the hard triples (2-then-8)
+                    self._build_library(req.preset, _is_sync_key(key))   # once: seeds for the hard triples (2-then-8)
                 own = self.library.get(key)
                 tries += [("library*", own)] if own is not None and own is not start else []
                 tries += [("neighbour*", s) for s in self._neighbours(key, start)]
@@ -386,10 +391,12 @@ class Planner:
 
     def _neighbours(self, key: tuple, skip, n: int = 3) -> list[_Solution]:
         """Library solutions of the nearest other triples of the same preset (a homotopy seed when
-        the LQ guess fails: e.g. 2-then-8 solves from 2-then-7's solution)."""
-        near = sorted(((abs(k[0] - key[0]) + abs(k[1] - key[1]) + abs(k[2] - key[2]), k)
+        the LQ guess fails: e.g. 2-then-8 solves from 2-then-7's solution). A vanilla triple's are
+        vanilla triples only (as before the sync throws came); a sync triple's any, by height and crossing."""
+        sync = _is_sync_key(key)
+        near = sorted(((_triple_distance(k, key), k)
                        for k in self.library if k[3:] == key[3:] and k != key
-                       and (k[1] == 0) == (key[1] == 0)), key=lambda t: t[0])
+                       and (k[1] == 0) == (key[1] == 0) and (sync or not _is_sync_key(k))), key=lambda t: t[0])
         return [self.library[k] for _, k in near[:n] if self.library[k] is not skip]
 
     @staticmethod
@@ -444,47 +451,72 @@ class Planner:
         self._library = value
         self.recent = {}
 
-    def _build_library(self, preset: str) -> None:
+    def _build_library(self, preset: str, sync: bool = False) -> None:
         """Solve every throw triple of `preset` (cold, ~15 s) and save; see `bench.build_library`."""
+        self.auto_library = False
+        self.build_library(preset, sync)
+
+    def build_library(self, preset: str, sync: bool = False) -> None:
+        """The library's missing entries of `preset`: the vanilla triples, or with `sync` the sync ones."""
         from juggling_studio.planner.bench import build_library
 
-        self.auto_library = False
         hands = {s: (self.hand if s == self.side else from_robot(s)) for s in ("left", "right")}
         # The build's own solutions (from the nominal start) must not become the run's warm starts: a run
         # that builds the library mid-way then goes on exactly as one that loaded it from the cache.
         recent, self.recent = self.recent, {}
         try:
-            build_library(self, hands, preset)
+            build_library(self, hands, preset, sync=sync)
         finally:
             self.recent = recent
+
+    def has_sync_library(self, preset: str) -> bool:
+        """Whether the library holds the sync triples of `preset` (a sync run builds them first)."""
+        from juggling_studio.planner.sync_scenarios import sync_scenarios
+
+        return all((*k, preset, ()) in self.library for k in sync_scenarios(self.side))
 
     def nominal_start(self, throw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The joint state at the end of an ideal throw (or at rest for a 0-throw)."""
         return self._lq.terminal(self.hand, throw)
 
-    def _library_file(self):
+    def _library_file(self, sync: bool = False):
+        """The vanilla triples' file, or the sync triples' (those with a crossing even): apart, so that
+        code that knows no crossing evens never reads one; the sync file's name carries the crossing
+        geometry its solutions were made for."""
+        if sync:
+            return cache_dir() / "planner" / f"library_sync{crossing_geometry_key()}_{self._library_key}.npz"
         return cache_dir() / "planner" / f"library_{self._library_key}.npz"
 
     def _load_library(self) -> None:
-        f = self._library_file()
-        if not f.exists():
-            return
-        try:
-            data = np.load(f, allow_pickle=False)
-            for name in data.files:
-                if name.endswith("_w"):
-                    base = name[:-2]
-                    key = _parse_key(base)
-                    self.library[key] = _Solution(data[base + "_w"], data[base + "_g"], data[base + "_x"],
-                                                  data[base + "_z"])
-        except Exception:  # a corrupt cache is rebuilt, never fatal
-            self.library.clear()
+        for sync in (False, True):   # vanilla first: the vanilla entries keep their order in the dict
+            f = self._library_file(sync)
+            if not f.exists():
+                continue
+            entries = {}
+            try:
+                data = np.load(f, allow_pickle=False)
+                for name in data.files:
+                    if name.endswith("_w"):
+                        base = name[:-2]
+                        entries[_parse_key(base)] = _Solution(data[base + "_w"], data[base + "_g"],
+                                                              data[base + "_x"], data[base + "_z"])
+            except Exception:  # a corrupt cache is rebuilt, never fatal
+                entries = {}
+            self.library.update(entries)
 
-    def save_library(self) -> None:
-        f = self._library_file()
+    def save_library(self, sync: bool | None = None) -> None:
+        """Write the vanilla triples' file, the sync triples' (`sync`), or both (None). A sync build writes
+        the sync file only: the vanilla file, which other code versions read too, stays as it was."""
+        for which in ((False, True) if sync is None else (sync,)):
+            entries = {k: sol for k, sol in self.library.items() if _is_sync_key(k) == which}
+            if entries or not which:
+                self._save_entries(self._library_file(which), entries)
+
+    @staticmethod
+    def _save_entries(f, entries: dict) -> None:
         f.parent.mkdir(parents=True, exist_ok=True)
         arrays = {}
-        for key, sol in self.library.items():
+        for key, sol in entries.items():
             base = _key_name(key)
             arrays[base + "_w"], arrays[base + "_g"], arrays[base + "_x"] = sol.w, sol.lam_g, sol.lam_x
             arrays[base + "_z"] = sol.z0
@@ -494,6 +526,20 @@ class Planner:
         os.replace(tmp, f)
 
 
+def _is_sync_key(key: tuple) -> bool:
+    """A library key whose triple has a crossing even (only sync patterns throw them)."""
+    return any(is_crossing_even(t) for t in key[:3])
+
+
+def _triple_distance(a: tuple, b: tuple) -> int:
+    """How far two triples are apart: heights, plus one per throw that crosses in one and not the other
+    (for vanilla triples, whose crossing follows the height, the sum of the height differences as before)."""
+    if not (_is_sync_key(a) or _is_sync_key(b)):
+        return abs(a[0] - b[0]) + abs(a[1] - b[1]) + abs(a[2] - b[2])
+    return sum(abs(throw_height(x) - throw_height(y)) + (throw_crosses(x) != throw_crosses(y))
+               for x, y in zip(a[:3], b[:3]))
+
+
 def _key_name(key: tuple) -> str:
     prev, inc, nxt, preset, disabled = key
     return "k_" + "_".join([str(prev), str(inc), str(nxt), preset.replace("-", "~")] + list(disabled)).replace("-", "~")
@@ -501,7 +547,7 @@ def _key_name(key: tuple) -> str:
 
 def _parse_key(base: str) -> tuple:
     parts = base[2:].split("_")
-    return (int(parts[0]), int(parts[1]), int(parts[2]), parts[3].replace("~", "-"),
+    return (parse_robot_throw(parts[0]), parse_robot_throw(parts[1]), parse_robot_throw(parts[2]), parts[3].replace("~", "-"),
             tuple(s.replace("~", "-") for s in parts[4:]))
 
 

@@ -2,8 +2,20 @@
 and a nominal joint configuration per switch (IK) that the optimizer uses as its initial guess.
 
 The points are the sites `{side}_touchdown` / `{side}_takeoff` of `assets/juggler.xml` (the scene is the
-single source; `server/juggling_studio/robot/scene.py` generates them). Odd throws cross to the other hand's
-touchdown point, even throws return to the thrower's own.
+single source; `server/juggling_studio/robot/scene.py` generates them). A throw that crosses (an odd vanilla
+height, or a sync pattern's crossing even "4x") goes to the other hand's touchdown point, the others return to
+the thrower's own.
+
+Crossing evens ("2x".."8x") are released off the takeoff point: the left hand's CROSSING_LIFT above it, the
+right hand's as far below, and land at the usual touchdown points. Why: in sync both hands throw at once,
+and two equal crossing throws from the mirror-image points meet at y = 0 at the same instant (`(4x,4x)`:
+0.23 s after the takeoff, 0.56 m up; closest approach 0.3 mm). Released 2 * CROSSING_LIFT apart in height,
+the two parabolas stay 2 * CROSSING_LIFT * (1 - t / T_flight) apart vertically, 100.8 mm where they cross
+(for every height 2x-8x), with 26 mm between the 75 mm balls. One rule for every sync pattern and seed, and
+none for vanilla throws. Why height, not depth: the arms can turn their funnels towards a flat incoming
+2x only in front of the touchdown points; with the planes apart in depth (+-5 cm, takeoff and touchdown)
+23 of the left hand's 422 sync cycles (incoming 2x caught 5 cm behind its point) had no plan, with the
+releases apart in height all 844 solve from the LQ guess.
 """
 
 from __future__ import annotations
@@ -20,19 +32,42 @@ from scipy.optimize import least_squares
 from juggling_studio.robot.kinematics import HandKinematics, hand_kinematics
 from juggling_studio.robot.model import check_side, load_mujoco
 from juggling_studio.siteswap.combinations import VANILLA_ROBOT_THROWS
+from juggling_studio.siteswap.throws import (
+    CROSSING_EVENS, RobotThrow, is_crossing_even, throw_crosses, throw_height,
+)
 from juggling_studio.siteswap.timing import GRAVITY, Timing
 
-ROBOT_THROWS = tuple(sorted(VANILLA_ROBOT_THROWS - {0}))  # throws with a flight: 2..9, from the siteswap core
+ROBOT_THROWS = tuple(sorted(VANILLA_ROBOT_THROWS - {0}))  # vanilla throws with a flight: 2..9, from the siteswap core
+FLYING_THROWS = ROBOT_THROWS + CROSSING_EVENS              # and the sync patterns' crossing evens
 AXIS_TOLERANCE_DEG = 15.0   # funnel axis within this of the takeoff velocity (facts.md pitfalls)
+CROSSING_LIFT = 0.075      # m: a crossing even's release above (left hand) or below (right) the takeoff point
+# Where a crossing even leaves and arrives relative to the switch points, by its thrower (see the docstring)
+CROSSING_TAKEOFF_SHIFT = {"left": (0.0, 0.0, CROSSING_LIFT), "right": (0.0, 0.0, -CROSSING_LIFT)}
+CROSSING_TOUCHDOWN_SHIFT = {"left": (0.0, 0.0, 0.0), "right": (0.0, 0.0, 0.0)}
 
 
 def other_side(side: str) -> str:
     return "right" if check_side(side) == "left" else "left"
 
 
-def catching_side(side: str, throw: int) -> str:
-    """The hand that catches a `throw` thrown by `side`: odd throws cross, even ones return."""
-    return other_side(side) if throw % 2 else check_side(side)
+def catching_side(side: str, throw: RobotThrow) -> str:
+    """The hand that catches a `throw` thrown by `side`: odd heights and crossing evens cross, the rest return."""
+    return other_side(side) if throw_crosses(throw) else check_side(side)
+
+
+def crossing_shift(thrower: str, throw: RobotThrow, at: str = "takeoff") -> np.ndarray:
+    """How far a throw's takeoff (or touchdown) point lies from the switch points: zero but for crossing evens."""
+    if not is_crossing_even(throw):
+        return np.zeros(3)
+    table = CROSSING_TAKEOFF_SHIFT if at == "takeoff" else CROSSING_TOUCHDOWN_SHIFT
+    return np.array(table[check_side(thrower)], dtype=float)
+
+
+def crossing_geometry_key() -> str:
+    """Names the crossing geometry (a library of sync plans is only valid for the geometry it was made for)."""
+    import hashlib
+
+    return hashlib.sha256(repr((CROSSING_TAKEOFF_SHIFT, CROSSING_TOUCHDOWN_SHIFT)).encode()).hexdigest()[:8]
 
 
 @functools.lru_cache(maxsize=4)
@@ -49,25 +84,30 @@ def switch_points(side: str) -> tuple[np.ndarray, np.ndarray]:
     return td, to
 
 
-def touchdown_pos(side: str) -> np.ndarray:
-    return switch_points(side)[0].copy()
+def touchdown_pos(side: str, throw: RobotThrow | None = None) -> np.ndarray:
+    """Where `side` catches an incoming `throw` (None or any vanilla throw: its touchdown point)."""
+    td = switch_points(side)[0].copy()
+    return td if throw is None or not is_crossing_even(throw) else td + crossing_shift(thrower_side(side, throw), throw, "touchdown")
 
 
-def takeoff_pos(side: str) -> np.ndarray:
-    return switch_points(side)[1].copy()
+def takeoff_pos(side: str, throw: RobotThrow | None = None) -> np.ndarray:
+    """Where `side` releases a `throw` (None or any vanilla throw: its takeoff point)."""
+    to = switch_points(side)[1].copy()
+    return to if throw is None or not is_crossing_even(throw) else to + crossing_shift(side, throw)
 
 
-def takeoff_velocity(side: str, throw: int, timing: Timing = Timing()) -> np.ndarray:
+def takeoff_velocity(side: str, throw: RobotThrow, timing: Timing = Timing()) -> np.ndarray:
     """Eq. (1) for a `throw` leaving `side`'s takeoff point for the catching hand's touchdown point."""
-    return timing.takeoff_velocity(throw, takeoff_pos(side), touchdown_pos(catching_side(side, throw)))
+    catcher = catching_side(side, throw)
+    return timing.takeoff_velocity(throw_height(throw), takeoff_pos(side, throw), touchdown_pos(catcher, throw))
 
 
-def touchdown_velocity(side: str, throw: int, timing: Timing = Timing()) -> np.ndarray:
+def touchdown_velocity(side: str, throw: RobotThrow, timing: Timing = Timing()) -> np.ndarray:
     """Ball velocity when a `throw` thrown by `side` reaches the catching hand: v_TO + g T_flight."""
-    return takeoff_velocity(side, throw, timing) + GRAVITY * timing.flight_time(throw)
+    return takeoff_velocity(side, throw, timing) + GRAVITY * timing.flight_time(throw_height(throw))
 
 
-def thrower_side(side: str, throw: int) -> str:
+def thrower_side(side: str, throw: RobotThrow) -> str:
     """The hand that threw an incoming `throw` now caught by `side` (the same crossing rule)."""
     return catching_side(side, throw)
 
@@ -152,26 +192,26 @@ def solve_ik(hk: HandKinematics, position: np.ndarray, axis: np.ndarray,
 
 
 @functools.lru_cache(maxsize=64)
-def _takeoff_ik(side: str, throw: int) -> IkSolution:
-    return solve_ik(hand_kinematics(side), takeoff_pos(side), takeoff_velocity(side, throw))
+def _takeoff_ik(side: str, throw: RobotThrow) -> IkSolution:
+    return solve_ik(hand_kinematics(side), takeoff_pos(side, throw), takeoff_velocity(side, throw))
 
 
 @functools.lru_cache(maxsize=64)
-def _touchdown_ik(side: str, throw: int | None) -> IkSolution:
+def _touchdown_ik(side: str, throw: RobotThrow | None) -> IkSolution:
     """Funnel axis pointing back along the incoming ball (vertical for no ball)."""
     axis = np.array([0.0, 0.0, 1.0]) if throw is None else -touchdown_velocity(thrower_side(side, throw), throw)
-    return solve_ik(hand_kinematics(side), touchdown_pos(side), axis)
+    return solve_ik(hand_kinematics(side), touchdown_pos(side, throw), axis)
 
 
-def takeoff_configuration(side: str, throw: int) -> IkSolution:
+def takeoff_configuration(side: str, throw: RobotThrow) -> IkSolution:
     """Nominal joints at the takeoff of `throw` (axis along the takeoff velocity as far as reachable)."""
-    if throw not in ROBOT_THROWS:
-        raise ValueError(f"no takeoff for a {throw}-throw: the robot throws {ROBOT_THROWS}")
+    if throw not in FLYING_THROWS:
+        raise ValueError(f"no takeoff for a {throw}-throw: the robot throws {FLYING_THROWS}")
     return _takeoff_ik(check_side(side), throw)
 
 
-def touchdown_configuration(side: str, throw: int | None = None) -> IkSolution:
+def touchdown_configuration(side: str, throw: RobotThrow | None = None) -> IkSolution:
     """Nominal joints at the touchdown of an incoming `throw` (None: an empty catch, axis vertical)."""
-    if throw is not None and throw not in ROBOT_THROWS:
-        raise ValueError(f"no touchdown for a {throw}-throw: the robot throws {ROBOT_THROWS}")
+    if throw is not None and throw not in FLYING_THROWS:
+        raise ValueError(f"no touchdown for a {throw}-throw: the robot throws {FLYING_THROWS}")
     return _touchdown_ik(check_side(side), throw)
