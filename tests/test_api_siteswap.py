@@ -96,9 +96,6 @@ def test_any_input_answers_200_or_422(client: TestClient, source: str, target: s
 
 # Sync notation (issue 13): the same routes, told apart by the text or by sync=true.
 
-SYNC_PROBLEM = "sync patterns are not yet juggled by the robot (issue 13)"
-
-
 @pytest.mark.parametrize(("pattern", "balls", "period", "ground"),
                          [("(4,4)", 4, 1, True), ("(6x,4)*", 5, 2, True), ("(4,2x)*", 3, 2, True),
                           ("(6,4x)(4x,6)", 5, 2, True), ("(8,8)", 8, 1, True), ("(6x,2x)", 4, 1, False)])
@@ -110,7 +107,7 @@ def test_sync_siteswap(client: TestClient, pattern: str, balls: int, period: int
     data = r.json()
     assert data["sync"] is True and (data["balls"], data["period"], data["ground"]) == (balls, period, ground)
     assert data["states"] == analyze_sync(pattern).states() and data["valid"] is True
-    assert (data["robot_juggles"], data["robot_problem"]) == (False, SYNC_PROBLEM)
+    assert (data["robot_juggles"], data["robot_problem"]) == (True, None)
 
 
 def test_sync_patterns_graph_and_transitions(client: TestClient) -> None:
@@ -118,12 +115,15 @@ def test_sync_patterns_graph_and_transitions(client: TestClient) -> None:
 
     r = client.get("/api/patterns", params={"balls": 4, "max_height": 8, "max_period": 2, "sync": "true"})
     assert r.status_code == 200 and [p["pattern"] for p in r.json()] == enumerate_sync_patterns(4, 8, 2)
-    assert len(r.json()) == 51 and all(p["robot_problem"] == SYNC_PROBLEM for p in r.json())
+    assert len(r.json()) == 51 and all(p["robot_juggles"] and p["robot_problem"] is None for p in r.json())
     r = client.get("/api/patterns", params={"balls": 4, "max_height": 6, "max_period": 1, "sync": "true",
                                             "exclude": "6x"})
     assert [p["pattern"] for p in r.json()] == ["(4,4)", "(4x,4x)", "(6,2)"]
-    r = client.get("/api/patterns", params={"balls": 4, "sync": "true", "robot": "true"})
-    assert r.status_code == 200 and r.json() == []
+    r = client.get("/api/patterns", params={"balls": 4, "max_height": 10, "max_period": 2, "sync": "true", "robot": "true"})
+    everything = client.get("/api/patterns", params={"balls": 4, "max_height": 10, "max_period": 2, "sync": "true"})
+    assert r.status_code == 200 and {p["pattern"] for p in r.json()} == {
+        p["pattern"] for p in everything.json() if "a" not in p["pattern"]}   # no 10 (a): the robot throws up to 8
+    assert "(a,2)(2,2)" in {p["pattern"] for p in everything.json()} and len(r.json()) == 51
     r = client.get("/api/graph", params={"balls": 4, "max_height": 8, "sync": "true"})
     data = r.json()
     assert r.status_code == 200 and data["sync"] is True and (len(data["nodes"]), len(data["edges"])) == (70, 440)

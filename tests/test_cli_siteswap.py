@@ -134,12 +134,14 @@ def test_check_takes_sync_patterns_in_the_real_process() -> None:
     assert out.returncode == 0, out.stderr
     assert (data["sync"], data["balls"], data["period"], data["states"]) == (True, 5, 2, ["111|110", "110|111"])
     assert data["throw_pairs"] == ["(6x,4)", "(4,6x)"] and data["canonical"] == "(6x,4)*"
-    assert data["robot_juggles"] is False
-    assert data["robot_problem"] == "sync patterns are not yet juggled by the robot (issue 13)"
+    assert data["robot_juggles"] is True and data["robot_problem"] is None
     out = _cli("check", "(6x,2x)")
     assert out.returncode == 0 and "valid, sync, 4 balls" in out.stdout and "excited" in out.stdout
     assert "entry from the ground state: (4x,6); exit to it: (2,4x)" in out.stdout
-    assert "the robot cannot: sync patterns are not yet juggled" in out.stdout
+    assert "the robot juggles it" in out.stdout
+    out = _cli("check", "(a,a)", "--json")   # a = 10: above the robot's highest sync throw
+    data = json.loads(out.stdout)
+    assert data["robot_juggles"] is False and "above the highest sync throw 8" in data["robot_problem"]
     out = _cli("check", "(4,4x)")
     assert out.returncode == 2 and "Traceback" not in out.stderr
     assert "the 4 thrown by the left hand at beat 0 and the 4x thrown by the right hand at beat 0 both land in the " \
@@ -154,13 +156,15 @@ def test_patterns_sync_lists_the_generators_patterns(capsys: pytest.CaptureFixtu
     rows = json.loads(out)
     assert code == 0 and [r["pattern"] for r in rows] == enumerate_sync_patterns([3, 4, 5], 8, 2)
     assert len(rows) == (3 + 27) + (5 + 46) + (4 + 42)  # the counts table of docs/siteswap.md
-    assert all(r["sync"] and r["robot_juggles"] is False for r in rows)
+    assert all(r["sync"] and r["robot_juggles"] is True for r in rows)   # throws up to 8, balls up to 5
     assert {"(4,4)", "(6x,2x)", "(6x,4)*", "(4,2x)*"} <= {r["pattern"] for r in rows}
     code, out, _ = run(capsys, "patterns", "--sync", "--balls", "4", "--max-height", "6", "--max-period", "1",
                        "--exclude", "2", "--exclude", "6x")
     assert code == 0 and [line.split()[0] for line in out.splitlines()] == ["(4,4)", "(4x,4x)"]
-    code, out, _ = run(capsys, "patterns", "--sync", "--balls", "4", "--robot", "--json")
-    assert code == 0 and json.loads(out) == []  # the robot juggles no sync pattern yet
+    code, out, _ = run(capsys, "patterns", "--sync", "--balls", "4", "--max-height", "10", "--max-period", "2",
+                       "--robot", "--json")
+    robot = [r["pattern"] for r in json.loads(out)]
+    assert code == 0 and robot == enumerate_sync_patterns(4, 8, 2)   # no 10 (a): the robot's highest is 8
 
 
 def test_transition_between_sync_patterns(capsys: pytest.CaptureFixture[str]) -> None:

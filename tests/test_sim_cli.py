@@ -31,7 +31,11 @@ def _cli(*args: str, env_home: str) -> subprocess.CompletedProcess:
     (["run", "423", "--catches", "0"], ["positive"]),
     (["run", "423", "--catches", "99999999999999999999"], ["above the limit"]),
     (["run"], ["give a pattern"]),
-    (["run", "(4,4)"], ["valid sync siteswap", "vanilla"]),
+    (["run", "--sequence", "(4,4)", "4"], ["share a notation", "half a cycle"]),
+    (["run", "(a,a)"], ["above the highest sync throw 8"]),
+    (["run", "--between", "(4,4)", "(4,2x)*"], ["same number of balls"]),
+    (["run", "--walk", "--sync", "--balls", "8", "--max-height", "8"], ["sync max height above 8"]),
+    (["run", "--sync", "423"], ["--sync is for walks"]),
     (["run", "(4,4x)"], ["both land in the left hand at beat 4"]),
 ])
 def test_refusals_name_the_reason(tmp_path, args, words) -> None:

@@ -24,8 +24,8 @@ class RunRequest(BaseModel):
 
     model_config = ConfigDict(extra="forbid", strict=True)  # "5" or true is not a count: 422, not a guess
     kind: Literal["pattern", "sequence", "between", "walk"] = Field(
-        description="pattern: one siteswap; sequence: several in turn; between: back and forth between two; "
-        "walk: a random walk on the state graph of `balls` balls"
+        description="pattern: one siteswap (vanilla 423 or sync (4,4)); sequence: several in turn; between: back "
+        "and forth between two; walk: a random walk on the state graph of `balls` balls (sync: the sync graph)"
     )
     patterns: list[Annotated[str, Field(max_length=MAX_INPUT_CHARS)]] = Field(
         default_factory=list, max_length=50, examples=[["423"]])
@@ -41,6 +41,8 @@ class RunRequest(BaseModel):
     planning_latency: float | Literal["measured"] = Field(
         0.0, description="ms before a new plan acts, or 'measured' (each solve's wall time: not reproducible)")
     torque_limits: bool = Field(False, description="the WAM's motor limits: scene ctrlrange and full+limits planner")
+    sync: bool = Field(False, description="a walk on the sync state graph (both hands throw at once, max height "
+                       "8); sync patterns, e.g. (4,4) or (6x,4)*, are told by their text")
 
 
 def _check(body: RunRequest) -> dict[str, Any]:

@@ -22,7 +22,7 @@ from juggling_studio.api.problems import BAD_INPUT, GUARDED, problem
 from juggling_studio.siteswap import TABLE_I, analyze, analyze_sync
 from juggling_studio.siteswap.limits import MAX_HEIGHT, MAX_INPUT_CHARS, MAX_PERIOD
 from juggling_studio.siteswap.sync import is_sync_text
-from juggling_studio.siteswap.sync.either import graph_either, patterns_either, sync_robot_fields, transition_both_ways
+from juggling_studio.siteswap.sync.either import graph_either, patterns_either, transition_both_ways
 from juggling_studio.siteswap.sync.limits import MAX_SYNC_PERIOD
 
 BUSY = {503: problem("the studio is busy with many computations: retry after the Retry-After seconds")}
@@ -129,11 +129,10 @@ async def _answer(request: Request, func, *args: Any) -> Response:
 
 
 def _robot_fields(pattern: str, sync: bool) -> dict[str, Any]:
-    """What the robot makes of a valid pattern: the simulation's check (as a run applies it), or, for a sync
-    pattern, that the robot does not juggle sync yet."""
+    """What the robot makes of a valid pattern: the simulation's check, as a run applies it (either notation)."""
     from juggling_studio.sim.runs import robot_fields
 
-    return sync_robot_fields(analyze_sync(pattern)) if sync else robot_fields(analyze(pattern))
+    return robot_fields(analyze_sync(pattern) if sync else analyze(pattern))
 
 
 def _siteswap_info(pattern: str) -> dict[str, Any]:

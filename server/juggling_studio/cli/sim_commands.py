@@ -15,12 +15,15 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
         "run", help="juggle in MuJoCo until N consecutive catches or the first drop",
         description="Juggle a pattern, a sequence of patterns, back and forth between two patterns, or a "
                     "random walk, counting catches by the physics. Stops at the first drop.")
-    run.add_argument("patterns", nargs="*", help="siteswap pattern(s), e.g. 423")
+    run.add_argument("patterns", nargs="*", help="siteswap pattern(s), e.g. 423, or sync ones such as \"(4,4)\"")
     kind = run.add_mutually_exclusive_group()
     kind.add_argument("--between", action="store_true", help="back and forth between two patterns")
     kind.add_argument("--sequence", action="store_true", help="the patterns in turn, with transitions")
     kind.add_argument("--walk", action="store_true", help="seeded random walk on the (balls, max height) graph")
     run.add_argument("--balls", type=int, help="balls of a --walk")
+    run.add_argument("--sync", action="store_true",
+                     help="a --walk on the sync state graph (both hands throw at once; even throws, max height 8); "
+                          "sync patterns such as (4,4) or (6x,4)* are told by their text")
     run.add_argument("--max-height", type=int, default=9, help="highest throw (default 9)")
     run.add_argument("--catches", type=int, default=1000, help="stop after this many catches (default 1000)")
     run.add_argument("--preset", default="full", help="constraint preset: full, baseline, no-rollout, "
@@ -60,6 +63,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
 
 def _config_from_args(args: argparse.Namespace):
     from juggling_studio.sim.runs import RunConfig
+    from juggling_studio.siteswap.sync.notation import is_sync_text
 
     if args.walk:
         if args.patterns:
@@ -73,13 +77,17 @@ def _config_from_args(args: argparse.Namespace):
         kind = "pattern"
         if len(args.patterns) > 1:
             raise UsageError("several patterns: add --sequence (in turn) or --between (two, back and forth)")
+    if args.sync and kind != "walk" and not all(is_sync_text(p) for p in args.patterns):
+        raise UsageError("--sync is for walks (run --walk --sync --balls 4 --max-height 8); sync patterns are told by "
+                         "their text, e.g. run \"(4,4)\"")
     if kind != "walk" and not args.patterns:
         raise UsageError("give a pattern, e.g. `juggling-studio run 423 --catches 100`")
     return RunConfig(kind=kind, patterns=tuple(args.patterns), balls=args.balls, max_height=args.max_height,
                      catches=args.catches, preset=args.preset, seed=args.seed,
                      ball_collisions=args.ball_collisions, tracker_noise_mm=args.tracker_noise,
                      tracker_latency_ms=args.tracker_latency, camera_hz=args.camera_hz,
-                     planning_latency=_planning_latency(args.planning_latency), torque_limits=args.torque_limits)
+                     planning_latency=_planning_latency(args.planning_latency), torque_limits=args.torque_limits,
+                     sync=args.sync and kind == "walk")
 
 
 def _planning_latency(text: str) -> float | str:

@@ -31,7 +31,6 @@ from juggling_studio.siteswap.sync.either import (
     check_either,
     graph_either,
     patterns_either,
-    sync_robot_fields,
     transition_both_ways,
 )
 from juggling_studio.siteswap.sync.limits import MAX_SYNC_PERIOD
@@ -62,12 +61,11 @@ def _guard(func: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Name
 
 
 def _robot_fields(pattern: str | None, sync: bool = False) -> dict:
-    """What the robot makes of a valid pattern (the simulation's own check, as `run` applies it; sync
-    patterns it does not juggle yet)."""
+    """What the robot makes of a valid pattern (the simulation's own check, as `run` applies it)."""
     from juggling_studio.sim.runs import robot_fields
 
     if sync:
-        return sync_robot_fields(analyze_sync(pattern) if pattern is not None else None)
+        return robot_fields(analyze_sync(pattern) if pattern is not None else None)
     return robot_fields(analyze(pattern) if pattern is not None else None)
 
 
@@ -220,7 +218,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     _add_exclude(p)
     p.add_argument("--prime", action="store_true", help="only patterns whose loop visits no state twice")
     p.add_argument("--robot", action="store_true",
-                   help="only patterns the robot juggles (no 1-throws, throws up to 9; no sync pattern yet)")
+                   help="only patterns the robot juggles (no 1-throws, throws up to 9; sync: up to 8)")
     kind = p.add_mutually_exclusive_group()
     kind.add_argument("--ground", action="store_true", help="only patterns through the ground state")
     kind.add_argument("--excited", action="store_true", help="only patterns not through the ground state")

@@ -9,6 +9,10 @@ Loop, beat by beat (one beat = 0.24 s = 240 steps of 1 ms):
   3. the plan is sampled once for the whole cycle on the 1 ms grid, and the controller steps the
      physics through the beat with joint torques only.
 Floor hits are checked every few steps; everything else is judged at takeoffs by the physics.
+
+Sync patterns (`(4,4)`): both hands take off at the same instant, every other beat; the beat's slots
+(sim/timeline.py: right hand even, left odd) are handled together: both catch and throw first, then both
+plan, so that each plan sees the ball the other hand has just released.
 """
 
 from __future__ import annotations
@@ -26,13 +30,17 @@ import numpy as np
 from juggling_studio.robot.scene import SceneParams
 from juggling_studio.siteswap.notation import Siteswap
 from juggling_studio.siteswap.states import state_to_str
+from juggling_studio.siteswap.sync.notation import is_sync_text
+from juggling_studio.siteswap.throws import is_crossing_even, throw_height
 from juggling_studio.siteswap.timing import GRAVITY, Timing, hand_of_beat
 from juggling_studio.sim.contacts import BallEncounters, ContactMaps, set_ball_contacts
 from juggling_studio.sim.controller import ComputedTorque, discrete_reference
 from juggling_studio.sim.scene import BALL_RADIUS, SIDES, Scene, load_scene
 from juggling_studio.sim.schedule import MAX_HEIGHT, ThrowStream
-from juggling_studio.sim.start import ArmKinematics, ballistic, virtual_past
+from juggling_studio.sim.start import ArmKinematics, ballistic, sync_virtual_past, virtual_past
 from juggling_studio.sim.stats import PlanLike, RunStats
+from juggling_studio.sim.sync_schedule import SyncThrowStream
+from juggling_studio.sim.timeline import VanillaTimeline, timeline_for
 from juggling_studio.sim.world import LIMITS_PRESET, World, WorldOptions, apply_torque_limits
 
 IN_HAND = 0.02  # m: ball centre within this of the hand site = resting in the funnel
@@ -76,10 +84,11 @@ class Drop:
 
 @dataclass
 class Flight:
-    """A ball's current throw: from beat `thrown` to beat `due` (touchdown one dwell earlier)."""
+    """A ball's current throw: from slot `thrown` to slot `due` (touchdown one dwell earlier; a slot is a
+    beat in vanilla, sim/timeline.py)."""
 
     ball: int
-    throw: int
+    throw: int | str   # a robot throw: a vanilla height, or a sync crossing even "4x"
     thrown: int
     due: int
     seen_in_hand: bool = False
@@ -99,11 +108,12 @@ def switch_points(side: str) -> tuple[np.ndarray, np.ndarray]:
 _PLANNERS: dict[tuple[str, int, bool, str | None], tuple[Any, dict]] = {}
 
 
-def default_planner_factory(preset: str, compiled: str | None = None) -> Callable[[str], Any]:
+def default_planner_factory(preset: str, compiled: str | None = None, sync: bool = False) -> Callable[[str], Any]:
     """Real planners, one per hand and thread, built once (loading the compiled solver takes
     seconds). Why the library reset: the planner keeps the first solution of each throw combination
     as a warm start; starting every session from the same library snapshot keeps a run a function
-    of its configuration and seed (a library saved to disk in between still changes it)."""
+    of its configuration and seed (a library saved to disk in between still changes it). `sync`: a
+    sync session's planners hold the sync triples' library too (built once, ~40 s a hand, then cached)."""
 
     def make(side: str) -> Any:
         from juggling_studio.planner.dynamics_constraints import needs_limits, planner_for_preset
@@ -115,6 +125,11 @@ def default_planner_factory(preset: str, compiled: str | None = None) -> Callabl
             planner = planner_for_preset(side, preset, compiled=compiled)  # full+limits: its own problem
             _PLANNERS[key] = (planner, dict(getattr(planner, "library", {})))
         planner, snapshot = _PLANNERS[key]
+        if sync and hasattr(planner, "has_sync_library") and not planner.has_sync_library(preset):
+            planner.library = dict(snapshot)
+            planner.build_library(preset, sync=True)   # adds the sync triples only: vanilla keys keep theirs
+            snapshot = dict(planner.library)
+            _PLANNERS[key] = (planner, snapshot)
         if hasattr(planner, "library"):
             planner.library = dict(snapshot)
         return planner
@@ -128,7 +143,9 @@ class Juggler:
     def __init__(self, preset: str = "full", seed: int = 0, scene: Scene | None = None,
                  planner_factory: Callable[[str], Any] | None = None,
                  disabled: Iterable[str] = (), ball_collisions: bool = False,
-                 world: WorldOptions | None = None) -> None:
+                 world: WorldOptions | None = None, sync: bool = False) -> None:
+        """`sync`: the session juggles sync patterns, so the default planners load (or build) the sync
+        triples' warm-start library too."""
         world = world or WorldOptions()
         if world.torque_limits and preset == "full":
             preset = LIMITS_PRESET  # the robot's limits in the scene need a planner that keeps to them
@@ -150,7 +167,8 @@ class Juggler:
         self.kin = {s: ArmKinematics(self.scene, s) for s in SIDES}
         self.contact_maps = ContactMaps(self.scene)
         self.points = {s: switch_points(s) for s in SIDES}
-        factory = planner_factory or default_planner_factory(preset)
+        self.timeline = VanillaTimeline(TIMING, self.spb)   # the session's (_begin): sync or vanilla
+        factory = planner_factory or default_planner_factory(preset, sync=sync)
         self.planners = {s: factory(s) for s in SIDES}
         self.lock = threading.RLock()
         self.encounters = BallEncounters(self.contact_maps, [], ball_collisions)
@@ -161,16 +179,26 @@ class Juggler:
         self.recorder: Any = None  # a run's trajectory recorder (sim/recorder.py), sampled every chunk
 
     # ------------------------------------------------------------------ public API
+    @staticmethod
+    def _parse(pattern: str) -> tuple[Any, type]:
+        """The parsed pattern of either notation and the stream class that juggles it."""
+        if is_sync_text(pattern):
+            from juggling_studio.siteswap.sync.pattern import SyncSiteswap
+
+            return SyncSiteswap.parse(pattern), SyncThrowStream
+        return Siteswap.parse(pattern), ThrowStream
+
     def start(self, pattern: str) -> None:
-        """Start (or restart) juggling a pattern: ground state, the shortest entry, then its loop."""
-        siteswap = Siteswap.parse(pattern)
+        """Start (or restart) juggling a pattern, vanilla or sync: ground state, the shortest entry, then its loop."""
+        siteswap, stream_class = self._parse(pattern)
+        target = str(siteswap)
 
         def make() -> ThrowStream:
-            stream = ThrowStream(siteswap.balls)
-            stream.request_pattern(str(siteswap))
+            stream = stream_class(siteswap.balls)
+            stream.request_pattern(target)
             return stream
 
-        self.start_stream(make, str(siteswap))
+        self.start_stream(make, target)
 
     def start_stream(self, make_stream: Callable[[], ThrowStream], label: str) -> None:
         """Start from the ground state with a throw stream made by `make_stream` (runs: walks,
@@ -188,19 +216,20 @@ class Juggler:
                 raise RuntimeError("nothing to restart: call start() first")
             self._begin(self._make_stream())
 
-    def request_pattern(self, pattern: str) -> list[int]:
+    def request_pattern(self, pattern: str) -> list:
         """Shortest transition from the state after the committed throws, then the pattern's loop.
-        A pattern with another ball count starts afresh (a vanilla transition keeps the balls)."""
-        siteswap = Siteswap.parse(pattern)
+        A pattern with another ball count, or of the other notation, starts afresh (a transition keeps
+        the balls, and the hands' phases: vanilla and sync differ by half a cycle in the left hand's)."""
+        siteswap, stream_class = self._parse(pattern)
         with self.lock:
-            if self.stream is None or siteswap.balls != self.stream.balls:
+            if self.stream is None or siteswap.balls != self.stream.balls or not isinstance(self.stream, stream_class):
                 self.start(str(siteswap))
                 return []
             throws = self.stream.request_pattern(str(siteswap))
             target = str(siteswap)
 
             def make() -> ThrowStream:
-                stream = ThrowStream(siteswap.balls)
+                stream = stream_class(siteswap.balls)
                 stream.request_pattern(target)
                 return stream
 
@@ -218,11 +247,11 @@ class Juggler:
             self._require_stream()
             end = self.step + int(round(sim_seconds / self.h))
             while self.step < end and not self.drops:
-                if self.step == self.beat * self.spb:
+                if self.step == self.timeline.step(self.beat):
                     self._on_beat()
                     if self.drops:
                         break
-                stop = min(end, self.beat * self.spb)
+                stop = min(end, self.timeline.step(self.beat))
                 self._run_steps(stop - self.step)
 
     def run_until(self, should_continue: Callable[[], bool]) -> None:
@@ -239,6 +268,13 @@ class Juggler:
         """The siteswap state before the next takeoff (leftmost = that beat)."""
         with self.lock:
             mask = 0
+            if self.timeline.sync:   # a sync state: bit 2j + hand (left 0), j throw pairs on
+                from juggling_studio.siteswap.sync.states import sync_state_to_str
+
+                first = self.timeline.first_slot(self.beat)
+                for slot in self.due:
+                    mask |= 1 << (slot - first - slot % 2 + (slot % 2 == 0))
+                return f"[{sync_state_to_str(mask, self.stream.width)}]"  # type: ignore[union-attr]
             for beat, _ball in self.due.items():
                 mask |= 1 << (beat - self.beat)
             return f"[{state_to_str(mask, MAX_HEIGHT)}]"
@@ -270,8 +306,8 @@ class Juggler:
             out = {}
             now = self.time
             for ball, fl in self.flights.items():
-                t_td = TIMING.time_of_beat(fl.due) - TIMING.dwell
-                if t_td <= now or fl.thrown * self.spb >= self.step:
+                t_td = self._touchdown_time(fl)
+                if t_td <= now or self.timeline.step(fl.thrown) >= self.step:
                     continue
                 p, v = self._ball_state(ball)
                 ts = np.arange(0.0, t_td - now + 1e-9, dt)
@@ -299,10 +335,14 @@ class Juggler:
         self.catches = 0
         self.drops: list[Drop] = []
         self._events = []
-        self.throws: dict[int, int] = {k: stream.next_throw() for k in range(3)}
+        sync = getattr(stream, "sync", False)
+        self.timeline = timeline_for(sync, TIMING, self.spb)
+        self.throws: dict[int, int | str] = {k: stream.next_throw() for k in range(3)}
         # the virtual past before t = 0 (start.virtual_past): ball j is due (thrown next) at beat j,
-        # thrown at a virtual beat < 0 with a throw the arms can make (never the 1-ball cascade's 1)
-        past = virtual_past(b, stream.max_height)
+        # thrown at a virtual beat < 0 with a throw the arms can make (never the 1-ball cascade's 1);
+        # in sync at slot j (the right-heavy ground state: slots 0..b-1), after a sync ground loop
+        past = (sync_virtual_past(b, stream.max_height, self.timeline.lands) if sync
+                else virtual_past(b, stream.max_height))
         self.due: dict[int, int] = {j: j for j in range(b)}
         self.flights: dict[int, Flight] = {j: Flight(j, past.throw_of(j), past.thrown(j), j) for j in range(b)}
         self.active = list(range(b))
@@ -317,6 +357,14 @@ class Juggler:
         # right hand: takeoff of beat 0 (throw a_0) with its ball moving along
         a0 = self.throws[0]
         q_r, qd_r, qdd_r = self._takeoff_state("right", 0, a0)
+        self._start_left = None
+        if sync:   # the left hand too: at its takeoff of slot 1, at t = 0, planned at that slot like the right
+            self._start_left = self._takeoff_state("left", 1, self.throws[1])
+            q_l, qd_l, qdd_l = self._start_left
+            self._write_start({"right": (q_r, qd_r - 0.5 * self.h * qdd_r), "left": (q_l, qd_l - 0.5 * self.h * qdd_l)},
+                              past, {0: ("right", q_r, qd_r), 1: ("left", q_l, qd_l)})
+            self._start_right = (q_r, qd_r, qdd_r)
+            return
         # left hand: its virtual takeoff at beat -1, cycle planned to its beat-1 takeoff
         prev_l = past.at(-1)
         q_l, qd_l, qdd_l = self._takeoff_state("left", -1, prev_l)
@@ -332,24 +380,31 @@ class Juggler:
             self._fail(None, "left", f"planning failed: {type(exc).__name__}: {exc}")
             return
         ql0, qdl0, _ = self.ref_rows("left", 0)
-        # write the start state (the only write of arm/ball state in a session)
-        side_q = {"right": (q_r, qd_r - 0.5 * self.h * qdd_r), "left": (ql0, qdl0)}
+        self._write_start({"right": (q_r, qd_r - 0.5 * self.h * qdd_r), "left": (ql0, qdl0)}, past,
+                          {0: ("right", q_r, qd_r)})
+        self._start_right = (q_r, qd_r, qdd_r)
+
+    def _write_start(self, side_q: dict, past, in_hand: dict[int, tuple]) -> None:
+        """Write the start state (the only write of arm/ball state in a session): the arms' joints, the
+        balls `in_hand` (ball -> (side, q, qd)) resting in their funnels and moving with them, the others
+        on their arcs from the virtual past."""
+        d = self.data
         for s, (q, qd) in side_q.items():
             sl = self.scene.side_dofs(s)
             d.qpos[self.scene.arm_qpos[sl]] = q
             d.qvel[self.scene.arm_dof[sl]] = qd
-        self._start_right = (q_r, qd_r, qdd_r)
-        for j in range(b):
+        for j in range(self.stream.balls):  # type: ignore[union-attr]
             p, v = self._arc_at(self._nominal_arc(past.thrown(j), past.throw_of(j)), 0.0)
-            if j == 0:  # resting in the right hand at its takeoff: moving with the hand
+            if j in in_hand:  # resting in the hand at its takeoff: moving with the hand
                 # 0.5 mm off the funnel floor along e_h: set exactly at the site, the floor contact
                 # kicked it by ~6 N for 2 ms (0.1 m/s: a first 9 landed 28 cm off, 744/9/97/633 dropped)
-                site, e_h = self.kin["right"].pose(q_r)
-                p, v = site + 5e-4 * e_h, self.kin["right"].jacobian(q_r) @ qd_r
+                side, q, qd = in_hand[j]
+                site, e_h = self.kin[side].pose(q)
+                p, v = site + 5e-4 * e_h, self.kin[side].jacobian(q) @ qd
             self._set_ball(j, p, v)
-            if j > 0:  # the virtual past's balls in flight: their tracks start from their arcs
+            if j not in in_hand:  # the virtual past's balls in flight: their tracks start from their arcs
                 self.world.thrown(j, 0.0, p, v)
-        mujoco.mj_forward(m, d)
+        mujoco.mj_forward(self.model, d)
 
     def _park_unused(self, balls: int) -> None:
         """Take the balls this session does not juggle out of the physics: they keep their parking
@@ -379,16 +434,29 @@ class Juggler:
             return q, np.zeros_like(q), np.zeros_like(q)
         return self.kin[side].takeoff_state(*self._takeoff(beat, throw))
 
-    def _takeoff(self, beat: int, throw: int) -> tuple[np.ndarray, np.ndarray]:
-        """Nominal takeoff point and velocity (eq. 1) of `throw` at `beat`."""
+    def _takeoff(self, beat: int, throw: int | str) -> tuple[np.ndarray, np.ndarray]:
+        """Nominal takeoff point and velocity (eq. 1) of `throw` at slot `beat`."""
         side = hand_of_beat(beat)
-        to = self.points[side][0]
-        td = self.points[hand_of_beat(beat + throw)][1]
-        return to, TIMING.takeoff_velocity(throw, to, td)
+        catcher = hand_of_beat(self.timeline.lands(beat, throw))
+        if is_crossing_even(throw):   # a sync crossing flies in front of or behind the points (robot/switches.py)
+            from juggling_studio.robot import switches
 
-    def _nominal_arc(self, beat: int, throw: int) -> tuple[float, np.ndarray, np.ndarray]:
+            to, td = switches.takeoff_pos(side, throw), switches.touchdown_pos(catcher, throw)
+        else:
+            to, td = self.points[side][0], self.points[catcher][1]
+        return to, TIMING.takeoff_velocity(throw_height(throw), to, td)
+
+    def _touchdown_point(self, side: str, throw: int | str) -> np.ndarray:
+        """The nominal touchdown point of an incoming `throw` caught by `side`."""
+        if is_crossing_even(throw):
+            from juggling_studio.robot import switches
+
+            return switches.touchdown_pos(side, throw)
+        return self.points[side][1]
+
+    def _nominal_arc(self, beat: int, throw: int | str) -> tuple[float, np.ndarray, np.ndarray]:
         p, v = self._takeoff(beat, throw)
-        return TIMING.time_of_beat(beat), p, v
+        return self.timeline.time(beat), p, v
 
     @staticmethod
     def _arc_at(arc: tuple[float, np.ndarray, np.ndarray], t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -471,7 +539,23 @@ class Juggler:
         return self.data.site_xpos[self.scene.hand_site[side]]
 
     def _on_beat(self) -> None:
-        k = self.beat
+        """The takeoffs of this instant: one slot in vanilla, both hands' in sync. Every hand catches and
+        throws before any plans, so that a plan sees the balls the other hand has just released."""
+        slots = self.timeline.slots_at(self.beat)
+        released: list[int | None] = []
+        for k in slots:
+            released.append(self._catch_and_throw(k))
+            if self.drops:
+                return
+        for k, ball in zip(slots, released):
+            self._plan_next(k, ball, [b for b in released if b is not None and b != ball])
+            if self.drops:
+                return
+            self.beat += 1
+
+    def _catch_and_throw(self, k: int) -> int | None:
+        """Slot k's hand: its due ball must rest in its funnel (a catch) or the run has a drop; the ball then
+        leaves with the slot's throw. Returns the ball thrown (None for an empty hand)."""
         side = hand_of_beat(k)
         other = "left" if side == "right" else "right"
         now = self.time
@@ -495,7 +579,7 @@ class Juggler:
                     self._events.append(SimEvent("catch", now, k, side, ball, fl.throw))
             elif never_left and dist < IN_HAND:
                 self._drop(ball, side, f"never left the {hand_of_beat(fl.thrown)} hand (its {fl.throw}-throw failed)")
-                return
+                return None
             else:
                 if p[2] < FLOOR_Z:
                     reason = "hit the floor"
@@ -511,11 +595,20 @@ class Juggler:
                 else:
                     reason = f"missed the funnel (closest {1000 * fl.closest:.0f} mm)"
                 self._drop(ball, side, reason)
-                return
-            self.due[k + a] = ball
-            self.flights[ball] = Flight(ball, a, k, k + a)
+                return None
+            lands = self.timeline.lands(k, a)
+            self.due[lands] = ball
+            self.flights[ball] = Flight(ball, a, k, lands)
             self.world.thrown(ball, now, *self._takeoff(k, a))
             self._events.append(SimEvent("throw", now, k, side, ball, a))
+        return ball
+
+    def _plan_next(self, k: int, ball: int | None, beside: list[int]) -> None:
+        """Slot k's hand plans its next cycle (to slot k + 2) from its measured state; `beside`: the balls
+        the other hand released at this instant (sync), which its plan must keep clear of too."""
+        side = hand_of_beat(k)
+        now = self.time
+        a = self.flights[ball].throw if ball is not None else 0
         self._measure_launches(k, now)
         # commit the throw two beats ahead: the hand plans for it now
         if k + 2 not in self.throws:  # (the start commits beats 0..2 at once)
@@ -526,15 +619,20 @@ class Juggler:
         inc_throw = self.flights[inc_ball].throw if inc_ball is not None else None
         if incoming is not None:
             pred, _ = ballistic(incoming[0], incoming[1], T_TD)
-            self.stats.touchdown(inc_throw, float(np.linalg.norm(pred - self.points[side][1])))
+            self.stats.touchdown(inc_throw, float(np.linalg.norm(pred - self._touchdown_point(side, inc_throw))))
             incoming = self._seen(inc_ball, now, incoming)  # what the camera made of it (exact when off)
         # the other balls in flight (for premature-contact avoidance), the one just thrown first
+        first = self.timeline.first_slot(k)
         others = [self._seen(b, now) for b in self.active if b not in (inc_ball, ball)
-                  and self.flights[b].thrown < k and now < self._touchdown_time(self.flights[b])]
+                  and self.flights[b].thrown < first and now < self._touchdown_time(self.flights[b])]
+        for b in reversed(beside):
+            if b != inc_ball:
+                others.insert(0, self._seen(b, now))
         if ball is not None and ball != inc_ball:
             others.insert(0, self._seen(ball, now))
-        if k == 0:
-            q0, qd0, qdd0 = self._start_right
+        start = {0: self._start_right, 1: self._start_left}.get(k)
+        if start is not None:
+            q0, qd0, qdd0 = start
         else:
             sl = self.scene.side_dofs(side)
             q0 = self.data.qpos[self.scene.arm_qpos[sl]].copy()
@@ -550,8 +648,6 @@ class Juggler:
             self._set_reference(side, plan, start_step=self.step, q_before=None)
         except Exception as exc:  # noqa: BLE001 - a run ends with a result that says why, never a traceback
             self._fail(culprit, side, f"planning failed: {type(exc).__name__}: {exc}")
-            return
-        self.beat += 1
 
     def _seen(self, ball: int, now: float, exact: tuple[np.ndarray, np.ndarray] | None = None
               ) -> tuple[np.ndarray, np.ndarray]:
@@ -568,20 +664,20 @@ class Juggler:
         adds an error the planner does not model (~0.13 m/s for a 9, which then lands 25 cm off; the
         paper's Fig. 7 sees the same growth with height); this separates it from the flight itself."""
         sites = [self._site(s) for s in SIDES]
+        measured = self.timeline.launch_slots(k)   # vanilla: one beat ago; sync: the previous instant
         for b in self.active:
             fl = self.flights[b]
-            if fl.thrown != k - 1 or fl.thrown < 0 or fl.throw < 3 or fl.hit is not None:
+            if fl.thrown not in measured or fl.thrown < 0 or throw_height(fl.throw) < 3 or fl.hit is not None:
                 continue
             p, v = self._ball_state(b)
             if min(float(np.linalg.norm(p - site)) for site in sites) < LAUNCH_CLEARANCE:
                 continue   # touching or about to touch a hand: not a free flight
-            v_launch = v - GRAVITY * (now - TIMING.time_of_beat(fl.thrown))
+            v_launch = v - GRAVITY * (now - self.timeline.time(fl.thrown))
             _, v_nominal = self._takeoff(fl.thrown, fl.throw)
             self.stats.launch(fl.throw, float(np.linalg.norm(v_launch - v_nominal)))
 
-    @staticmethod
-    def _touchdown_time(fl: Flight) -> float:
-        return TIMING.time_of_beat(fl.due) - TIMING.dwell
+    def _touchdown_time(self, fl: Flight) -> float:
+        return self.timeline.time(fl.due) - TIMING.dwell
 
     def _fail(self, ball: int | None, side: str, reason: str, kind: str = "planning") -> None:
         """A failure that is not a ball's own (planning, physics): it ends the run like a drop and is
@@ -635,7 +731,7 @@ class Juggler:
                 t = frame * self.h
                 for b in self.active:
                     fl = self.flights[b]
-                    if fl.thrown * self.spb + guard <= frame and t < self._touchdown_time(fl):
+                    if self.timeline.step(fl.thrown) + guard <= frame and t < self._touchdown_time(fl):
                         self.world.observe(t, b, self.data.qpos[sc.ball_qpos[b]:sc.ball_qpos[b] + 3])
 
     def _sample_tracking_error(self) -> None:
@@ -658,7 +754,7 @@ class Juggler:
             fl = self.flights.get(ball)
             if fl is None:
                 continue
-            t_off = TIMING.time_of_beat(fl.thrown)
+            t_off = self.timeline.time(fl.thrown)
             if fl.hit is None and t_off + FLIGHT_GUARD < now < self._touchdown_time(fl) - APPROACH_GUARD:
                 fl.hit = (now, side)
                 self.world.hit(ball)
@@ -689,13 +785,14 @@ class Juggler:
                     self.stats.touched(fl.throw, caught=False)
                 self._drop(b, hand_of_beat(fl.due), how)
                 return
-            if not fl.left_hand and fl.thrown >= 0 and fl.thrown * self.spb < self.step:
+            thrown_step = self.timeline.step(fl.thrown)
+            if not fl.left_hand and fl.thrown >= 0 and thrown_step < self.step:
                 # out of the thrower's funnel and touching no arm: the ball flies (a failed even throw
                 # stays in its funnel and would otherwise be "caught" at its due beat)
                 thrower = hand_of_beat(fl.thrown)
                 away = float(np.linalg.norm(d.qpos[sc.ball_qpos[b]:sc.ball_qpos[b] + 3] - self._site(thrower)))
                 fl.left_hand = away > IN_HAND and not any(ball == b for ball, _ in touching)
-            if now >= TIMING.time_of_beat(fl.due) - TIMING.dwell - 0.03 and fl.thrown * self.spb < self.step:
+            if now >= self._touchdown_time(fl) - 0.03 and thrown_step < self.step:
                 rel = d.qpos[sc.ball_qpos[b]:sc.ball_qpos[b] + 3] - self._site(hand_of_beat(fl.due))
                 dist = float(np.linalg.norm(rel))
                 if fl.last_rel is not None:  # closest point of the straight path since the last check

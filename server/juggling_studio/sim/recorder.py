@@ -22,9 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from juggling_studio.siteswap.timing import Timing
-
-TIMING = Timing()
+from juggling_studio.siteswap.throws import throw_code
 
 FRAME_S = 0.02
 """50 Hz: the juggler's physics chunk (CHECK_EVERY steps of 1 ms)."""
@@ -34,8 +32,9 @@ FORMAT = 1
 REPLAY_SUFFIX = ".replay.npz"
 
 
-def _beat_time(beat: int) -> float:
-    return round(TIMING.time_of_beat(beat), 6)
+def _slot_time(juggler: Any, slot: int) -> float:
+    """The time of a takeoff slot (a beat in vanilla; in sync both hands' slots of a beat: sim/timeline.py)."""
+    return round(juggler.timeline.time(slot), 6)
 
 
 def replay_path(result_file: str | Path) -> Path:
@@ -89,6 +88,7 @@ class Recorder:
         self.ball_qpos = [int(juggler.scene.ball_qpos[b]) for b in range(self.balls)]
         self._ball_index = np.concatenate([np.arange(a, a + 3) for a in self.ball_qpos]).astype(int)
         self.label = str(juggler.pattern)
+        self.sync = bool(juggler.timeline.sync)   # slots, not beats: both hands' slots of a beat (sim/timeline.py)
         self._width = len(self.arm_qpos) + 3 * self.balls
         self._blocks: list[np.ndarray] = []   # (block, 1 + width) int64: time in ms, then counts
         self._fill = self.block               # frames in the last block (full: a new block is due)
@@ -138,9 +138,10 @@ class Recorder:
             if old is flight:
                 continue
             if old is not None:  # the running start's virtual throws (thrown < 0) are not counted catches
-                self.catches.append((_beat_time(old.due), int(old.due), int(ball), int(old.thrown >= 0)))
-            if flight.thrown >= 0:
-                self.throws.append((_beat_time(flight.thrown), int(flight.thrown), int(ball), int(flight.throw)))
+                self.catches.append((_slot_time(juggler, old.due), int(old.due), int(ball), int(old.thrown >= 0)))
+            if flight.thrown >= 0:   # (a sync crossing even as its negative height: throw_code)
+                self.throws.append((_slot_time(juggler, flight.thrown), int(flight.thrown), int(ball),
+                                    throw_code(flight.throw)))
             self._flights[ball] = flight
 
     def finish(self, juggler: Any) -> None:
@@ -158,6 +159,8 @@ class Recorder:
                 "joint_unit": JOINT_UNIT, "ball_unit": BALL_UNIT, "frames": len(rows),
                 "frames_before": self.dropped_frames, "catches_before": self.catches_before,
                 "arm_qpos": self.arm_qpos.tolist(), "ball_qpos": self.ball_qpos, "drops": self.drops}
+        if self.sync:
+            meta["sync"] = True
         return {
             "meta": np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
             # times in whole ms (the physics step), as differences: a constant 20, packed to nothing;

@@ -5,7 +5,11 @@ Kinds (paper III-B, III-C):
 - "sequence": the patterns in turn, each for BEATS_EACH beats (whole periods), then the shortest
   transition to the next, round and round;
 - "between": back and forth between two patterns (a sequence of two);
-- "walk": a seeded random walk on the (balls, max_height) state graph, 1-throws excluded.
+- "walk": a seeded random walk on the (balls, max_height) state graph, 1-throws excluded, or with `sync`
+  on the sync state graph (both hands throw at once; max height 8, the robot's highest even throw).
+
+Patterns of either notation: sync ones (`(4,4)`, `(6x,4)*`) are told apart by their text; the patterns of
+one run share a notation (a transition between the two would move one hand by half a cycle: not done).
 
 A run stops at its first drop: `catches` is then the consecutive count the paper reports. The
 result is written atomically (tmp + os.replace) to `results_dir()/run-ID.json`, one file per run. Everything in it except the
@@ -30,7 +34,9 @@ from juggling_studio.planner import PRESETS
 from juggling_studio.siteswap.errors import SiteswapError, quote_input
 from juggling_studio.siteswap.notation import Siteswap
 from juggling_studio.siteswap.sync.notation import is_sync_text
+from juggling_studio.siteswap.sync.pattern import SyncSiteswap
 from juggling_studio.sim.schedule import EXCLUDED, MAX_HEIGHT, ThrowStream
+from juggling_studio.sim.sync_schedule import SYNC_MAX_HEIGHT, SyncThrowStream
 
 KINDS = ("pattern", "sequence", "between", "walk")
 PRESET_NAMES = tuple(PRESETS)  # the planner's presets, not a copy that could miss a new one
@@ -40,7 +46,7 @@ BEATS_EACH = 8  # choice: each pattern of a sequence is juggled for >= 8 beats b
 
 
 WORLD_DEFAULTS: dict[str, Any] = {"tracker_noise_mm": 0.0, "tracker_latency_ms": 0.0, "camera_hz": None,
-                                   "planning_latency": 0.0, "torque_limits": False}
+                                   "planning_latency": 0.0, "torque_limits": False, "sync": False}
 MAX_TRACKER_NOISE_MM, MAX_TRACKER_LATENCY_MS, MAX_CAMERA_HZ, MAX_PLANNING_LATENCY_MS = 100.0, 500.0, 1000.0, 200.0
 
 
@@ -65,6 +71,7 @@ class RunConfig:
     camera_hz: float | None = None  # camera rate (150 Hz when noise or latency is set without it)
     planning_latency: float | str = 0.0  # ms before a new plan acts, or "measured" (wall time: not reproducible)
     torque_limits: bool = False  # the WAM's motor limits: scene ctrlrange and the full+limits planner
+    sync: bool = False  # a walk on the sync graph (issue 13); left out of to_dict() while off, as the options above
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -89,9 +96,14 @@ class RunConfig:
         return cls(**known)
 
     @property
+    def is_sync(self) -> bool:
+        """Sync patterns (by their text) or a sync walk."""
+        return self.sync or any(is_sync_text(p) for p in self.patterns)
+
+    @property
     def label(self) -> str:
         if self.kind == "walk":
-            return f"walk b={self.balls} h={self.max_height}"
+            return f"{'sync ' if self.sync else ''}walk b={self.balls} h={self.max_height}"
         if self.kind == "between":
             return " <-> ".join(self.patterns)
         return " -> ".join(self.patterns)
@@ -164,9 +176,10 @@ def scene_ball_count() -> int:
 def robot_problem(pattern: Siteswap, max_height: int = MAX_HEIGHT, scene_balls: int | None = None) -> str | None:
     """Why the robot cannot juggle `pattern` on its own (None: it can); what `check`, `patterns`,
     /api/patterns and run submissions all say, so that none calls valid what a run refuses."""
-    problem = robot_throw_problem(pattern.throws, str(pattern), max_height)
-    if problem:
-        return problem
+    return robot_throw_problem(pattern.throws, str(pattern), max_height) or _ball_problem(pattern, scene_balls)
+
+
+def _ball_problem(pattern: Siteswap | SyncSiteswap, scene_balls: int | None) -> str | None:
     if pattern.balls < 1:
         return f"{pattern} juggles no ball"
     balls = scene_ball_count() if scene_balls is None else scene_balls
@@ -175,25 +188,29 @@ def robot_problem(pattern: Siteswap, max_height: int = MAX_HEIGHT, scene_balls: 
     return None
 
 
-def robot_fields(pattern: Siteswap | None) -> dict[str, Any]:
+def sync_robot_problem(pattern: SyncSiteswap, max_height: int = MAX_HEIGHT, scene_balls: int | None = None) -> str | None:
+    """Why the robot cannot juggle a sync pattern (None: it can): its throws are even, the highest it makes 8."""
+    top = min(max_height, SYNC_MAX_HEIGHT) // 2 * 2
+    if pattern.max_throw > top:
+        return (f"{pattern} throws a {pattern.max_throw}, above the highest sync throw {top} the arms can make "
+                f"(an even throw up to the max height, at most {SYNC_MAX_HEIGHT}); use throws up to {top}")
+    return _ball_problem(pattern, scene_balls)
+
+
+def robot_fields(pattern: Siteswap | SyncSiteswap | None) -> dict[str, Any]:
     """`robot_juggles` and `robot_problem`, the fields `check --json`, `patterns --json` and the REST
-    answers add to a pattern (both None for an invalid pattern)."""
+    answers add to a pattern of either notation (both None for an invalid pattern)."""
     if pattern is None:
         return {"robot_juggles": None, "robot_problem": None}
-    problem = robot_problem(pattern)
+    problem = sync_robot_problem(pattern) if isinstance(pattern, SyncSiteswap) else robot_problem(pattern)
     return {"robot_juggles": problem is None, "robot_problem": problem}
 
 
-def _sync_refusal(text: str) -> str:
-    """Why a sync pattern is refused: valid sync notation is not an error of the user's."""
-    from juggling_studio.siteswap.sync import analyze_sync
-
-    try:
-        analyze_sync(text)
-    except SiteswapError as exc:
-        return f"{quote_input(text)}: {exc}"
-    return (f"{quote_input(text)} is a valid sync siteswap, but the robot juggles vanilla (asynchronous) patterns "
-            "only for now (issue 13); `juggling-studio check` explains it, try an async pattern such as 4 or 423")
+def _same_balls(config: RunConfig, parsed: list) -> None:
+    if len({s.balls for s in parsed}) > 1:
+        counts = ", ".join(f"{s} has {s.balls}" for s in parsed)
+        raise RunConfigError(f"patterns of a {config.kind} must have the same number of balls ({counts}): "
+                             "a transition cannot add or remove a ball")
 
 
 def check_config(config: RunConfig, scene_balls: int | None = None) -> list[Siteswap]:
@@ -213,6 +230,11 @@ def check_config(config: RunConfig, scene_balls: int | None = None) -> list[Site
     if scene_balls is None:
         scene_balls = scene_ball_count()
     parsed: list[Siteswap] = []
+    if not isinstance(config.sync, bool):
+        raise RunConfigError(f"sync must be true or false, got {config.sync!r}")
+    if config.sync and config.kind != "walk" and not all(is_sync_text(p) for p in config.patterns):
+        raise RunConfigError("sync takes sync patterns, written with both hands' throws in brackets, e.g. (4,4) "
+                             "or (6x,4)*; drop sync for vanilla patterns")
     if config.kind == "walk":
         if config.patterns and config.patterns != ("3",) and config.balls is None:
             raise RunConfigError("a walk takes --balls, not patterns")
@@ -221,7 +243,12 @@ def check_config(config: RunConfig, scene_balls: int | None = None) -> list[Site
             raise RunConfigError("a walk needs the number of balls (--balls N, N >= 1)")
         if b > scene_balls:
             raise RunConfigError(f"{b} balls, but the scene has only {scene_balls}; use at most {scene_balls}")
-        if b >= config.max_height:
+        if config.sync:
+            top = min(config.max_height, SYNC_MAX_HEIGHT) // 2 * 2
+            if b >= top:
+                raise RunConfigError(f"{b} balls need a sync max height above {b} for a walk to have choices (sync "
+                                     f"throws are even, the highest {SYNC_MAX_HEIGHT}); raise --max-height or use fewer balls")
+        elif b >= config.max_height:
             raise RunConfigError(f"{b} balls need a max height above {b} for a walk to have choices; "
                                  f"raise --max-height or use fewer balls")
         return parsed
@@ -231,29 +258,41 @@ def check_config(config: RunConfig, scene_balls: int | None = None) -> list[Site
                              f"got {len(config.patterns)}")
     if config.kind == "sequence" and len(config.patterns) < 2:
         raise RunConfigError("a sequence takes at least two patterns")
+    return _check_patterns(config, scene_balls)
+
+
+def _check_patterns(config: RunConfig, scene_balls: int) -> list:
+    """The run's patterns, all of one notation, each one the robot can juggle, with every transition
+    between them (vanilla: without 1-throws within the height limit; sync: within the even height <= 8)."""
+    from juggling_studio.siteswap.sync.transitions import sync_transition
+    from juggling_studio.siteswap.transitions import transition
+
+    sync = config.is_sync
+    parse, problem_of = (SyncSiteswap.parse, sync_robot_problem) if sync else (Siteswap.parse, robot_problem)
+    parsed = []
     for text in config.patterns:
-        if is_sync_text(text):
-            raise RunConfigError(_sync_refusal(text))
+        if is_sync_text(text) != sync:
+            other = next(p for p in config.patterns if is_sync_text(p))
+            raise RunConfigError(f"{quote_input(text)} is a vanilla pattern and {quote_input(other)} a sync one: the "
+                                 "patterns of one run share a notation (going from one to the other moves one hand's "
+                                 "throws by half a cycle, which runs do not fly yet)")
         try:
-            s = Siteswap.parse(text)
+            s = parse(text)
         except SiteswapError as exc:
             raise RunConfigError(f"{quote_input(text)}: {exc}") from exc
-        problem = robot_problem(s, config.max_height, scene_balls)
+        problem = problem_of(s, config.max_height, scene_balls)
         if problem:
             raise RunConfigError(problem)
         parsed.append(s)
-    if len({s.balls for s in parsed}) > 1:
-        counts = ", ".join(f"{s} has {s.balls}" for s in parsed)
-        raise RunConfigError(f"patterns of a {config.kind} must have the same number of balls ({counts}): "
-                             "a vanilla transition cannot add or remove a ball")
-    # every transition must exist without 1-throws within the height limit
+    _same_balls(config, parsed)
     for a in parsed:
         for b in parsed:
             if a is not b:
                 try:
-                    from juggling_studio.siteswap.transitions import transition
-
-                    transition(a, b, config.max_height, EXCLUDED)
+                    if sync:
+                        sync_transition(a, b, min(config.max_height, SYNC_MAX_HEIGHT) // 2 * 2)
+                    else:
+                        transition(a, b, config.max_height, EXCLUDED)
                 except SiteswapError as exc:
                     raise RunConfigError(str(exc)) from exc
     return parsed
@@ -286,12 +325,14 @@ def check_world(config: RunConfig) -> None:
 
 
 def make_stream_factory(config: RunConfig, parsed: list[Siteswap]) -> Callable[[], ThrowStream]:
+    stream_class = SyncThrowStream if config.is_sync else ThrowStream
+
     def make() -> ThrowStream:
         if config.kind == "walk":
-            stream = ThrowStream(int(config.balls), config.max_height)  # type: ignore[arg-type]
+            stream = stream_class(int(config.balls), config.max_height)  # type: ignore[arg-type]
             stream.request_walk(config.seed)
         else:
-            stream = ThrowStream(parsed[0].balls, config.max_height)
+            stream = stream_class(parsed[0].balls, config.max_height)
             if config.kind == "pattern":
                 stream.request_pattern(str(parsed[0]))
             else:
@@ -351,7 +392,7 @@ def execute_run(config: RunConfig, progress: Callable[[int, int], None] | None =
     run_id = run_id or new_run_id()
     path = result_path(run_id) if write else None
     juggler = Juggler(preset=config.preset, seed=config.seed, planner_factory=planner_factory,
-                      ball_collisions=config.ball_collisions, world=config.world_options())
+                      ball_collisions=config.ball_collisions, world=config.world_options(), sync=config.is_sync)
     juggler.start_stream(make_stream_factory(config, parsed), config.label)
     if saved is not None:
         restore(juggler, saved["session"])  # over the start state: the only state write after it

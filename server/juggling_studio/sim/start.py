@@ -10,6 +10,9 @@ a ball's or an arm's state again: physics, torques and contacts do the rest.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import mujoco
 import numpy as np
 from scipy.optimize import least_squares
@@ -96,21 +99,29 @@ class VirtualPast:
     the b-cascade: the 1-ball ground state's cascade is a 1, which the arms cannot make; its past is
     `20` (the ball thrown as a 2 at beat -2, the left hand empty at beat -1)."""
 
-    def __init__(self, loop: tuple[int, ...]) -> None:
+    def __init__(self, loop: tuple, lands: Callable[[int, Any], int] | None = None) -> None:
+        """`loop`: the throws of consecutive slots (beats); `lands(slot, throw)`: where a throw lands
+        (sim/timeline.py; None: the vanilla slot + throw)."""
         self.loop = loop
+        self.lands = lands
 
-    def at(self, beat: int) -> int:
-        """The virtual throw at a beat < 0."""
+    def at(self, beat: int) -> Any:
+        """The virtual throw at a beat (slot) < 0."""
         return self.loop[beat % len(self.loop)]
 
     def thrown(self, due: int) -> int:
-        """The beat < 0 whose throw lands at beat `due` >= 0."""
-        for t in range(-1, -len(self.loop) - max(self.loop) - 1, -1):
-            if t + self.at(t) == due:
-                return t
+        """The beat (slot) < 0 whose throw lands at slot `due` >= 0."""
+        if self.lands is None:
+            for t in range(-1, -len(self.loop) - max(self.loop) - 1, -1):
+                if t + self.at(t) == due:
+                    return t
+        else:
+            for t in range(-1, -len(self.loop) - 20, -1):   # a sync throw flies at most 9 slots
+                if self.at(t) != 0 and self.lands(t, self.at(t)) == due:
+                    return t
         raise ValueError(f"no virtual throw lands at beat {due}")
 
-    def throw_of(self, due: int) -> int:
+    def throw_of(self, due: int) -> Any:
         return self.at(self.thrown(due))
 
 
@@ -118,3 +129,11 @@ def virtual_past(balls: int, max_height: int) -> VirtualPast:
     from juggling_studio.sim.schedule import ground_loop
 
     return VirtualPast(ground_loop(balls, max_height))
+
+
+def sync_virtual_past(balls: int, max_height: int, lands: Callable[[int, Any], int]) -> VirtualPast:
+    """The sync past: the shortest loop of throw pairs through the right-heavy ground state (`(4,4)`,
+    `(2,4)`...), slot by slot (each pair's right throw, then its left one)."""
+    from juggling_studio.sim.sync_schedule import pair_slots, sync_ground_loop
+
+    return VirtualPast(tuple(t for beat in sync_ground_loop(balls, max_height) for t in pair_slots(beat)), lands)

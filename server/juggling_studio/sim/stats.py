@@ -9,6 +9,8 @@ from typing import Protocol
 
 import numpy as np
 
+from juggling_studio.siteswap.throws import throw_order, triple_order
+
 
 class PlanLike(Protocol):
     success: bool
@@ -35,6 +37,11 @@ class Tally:
     def summary(self) -> dict:
         return {"count": self.count, "mean": self.total / self.count if self.count else 0.0,
                 "max": self.largest if self.count else 0.0}
+
+
+def _by_throw(item: tuple) -> tuple:
+    """Sort per-throw figures by throw: vanilla heights as ints sort, a sync crossing even after its straight one."""
+    return throw_order(item[0])
 
 
 def _plan_times() -> array:
@@ -99,15 +106,15 @@ class RunStats:
                             "p95": float(np.percentile(ms, 95)), "max": float(ms.max()),
                             "failures": self.plan_failures},
             "combos": [{"prev": p, "incoming": i, "next": n, "count": c}
-                       for (p, i, n), c in sorted(self.combos.items())],
+                       for (p, i, n), c in sorted(self.combos.items(), key=lambda kv: triple_order(kv[0]))],
             "touchdown_error_mm": {str(a): v.summary()
-                                   for a, v in sorted(self.touchdown_mm.items())},
-            "catches_by_throw": {str(a): c for a, c in sorted(self.catches_by_throw.items())},
+                                   for a, v in sorted(self.touchdown_mm.items(), key=_by_throw)},
+            "catches_by_throw": {str(a): c for a, c in sorted(self.catches_by_throw.items(), key=_by_throw)},
             "catch_offset_mm": {str(a): v.summary()
-                                for a, v in sorted(self.catch_mm.items())},
+                                for a, v in sorted(self.catch_mm.items(), key=_by_throw)},
             # |launch velocity - nominal v_TO| per throw height (mm/s), measured one beat after the takeoff
             "launch_error_mm_s": {str(a): v.summary()
-                                  for a, v in sorted(self.launch_mm_s.items())},
+                                  for a, v in sorted(self.launch_mm_s.items(), key=_by_throw)},
             # catch plans, those whose first plan had the ball pass the seat between the knots before
             # the touchdown (the solver's approach check, sampled every 2 ms), and those repaired
             # balls touched by an arm between takeoff + 40 ms and touchdown - 60 ms: never a clean catch

@@ -53,6 +53,15 @@ def parse_robot_throw(text: str) -> RobotThrow:
     return throw
 
 
+def throw_code(throw: RobotThrow) -> int:
+    """An int for arrays (a recording's events): the height, negative for a crossing even (-4 = "4x")."""
+    return -throw_height(throw) if is_crossing_even(throw) else throw
+
+
+def throw_from_code(code: int) -> RobotThrow:
+    return f"{-code}x" if code < 0 else code
+
+
 def throw_order(throw: RobotThrow) -> tuple[int, bool]:
     """Sort key: by height, a crossing even after the straight one (ints sort as before)."""
     return throw_height(throw), is_crossing_even(throw)

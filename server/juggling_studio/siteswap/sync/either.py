@@ -18,17 +18,6 @@ from juggling_studio.siteswap.sync.pattern import SyncSiteswap, analyze_sync, ch
 from juggling_studio.siteswap.sync.transitions import sync_transition
 from juggling_studio.siteswap.transitions import transition
 
-SYNC_ROBOT_PROBLEM = "sync patterns are not yet juggled by the robot (issue 13)"
-"""`robot_problem` of every valid sync pattern until the planner and the simulation juggle them."""
-
-
-def sync_robot_fields(pattern: SyncSiteswap | None) -> dict:
-    """`robot_juggles` / `robot_problem` of a sync pattern, as the vanilla answers carry them (None: invalid)."""
-    if pattern is None:
-        return {"robot_juggles": None, "robot_problem": None}
-    return {"robot_juggles": False, "robot_problem": SYNC_ROBOT_PROBLEM}
-
-
 def check_either(text: str) -> dict:
     """`check` or `check_sync` by the notation: the pattern's fields, `valid: false` and `error` when invalid."""
     return check_sync(text) if is_sync_text(text) else check(text)
