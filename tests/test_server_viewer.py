@@ -144,12 +144,14 @@ def test_recorder_round_trip_is_exact_to_the_quantum(tmp_path) -> None:
     from types import SimpleNamespace as NS
 
     from juggling_studio.sim.recorder import BALL_UNIT, JOINT_UNIT, Recorder, Replay
+    from juggling_studio.sim.timeline import VanillaTimeline
+    from juggling_studio.siteswap.timing import Timing
 
     qpos = np.zeros(8 + 7 * 2)
     scene = NS(arm_qpos=np.arange(8), ball_qpos=[8, 15])
     flights = {0: NS(throw=3, thrown=-2, due=1), 1: NS(throw=3, thrown=-1, due=2)}
     juggler = NS(stream=NS(balls=2), scene=scene, pattern="2-ball test", data=NS(qpos=qpos), time=0.0,
-                 flights=flights, drops=[])
+                 flights=flights, drops=[], timeline=VanillaTimeline(Timing(), 240))
     rec = Recorder(juggler)
     rng = np.random.default_rng(0)
     truth = []

@@ -14,7 +14,9 @@ import mujoco
 import numpy as np
 
 from juggling_studio.sim.recorder import Replay
-from juggling_studio.siteswap.timing import hand_of_beat
+from juggling_studio.sim.timeline import SyncTimeline
+from juggling_studio.siteswap.throws import throw_from_code
+from juggling_studio.siteswap.timing import Timing, hand_of_beat
 from juggling_studio.viewer.ladder import BEAT_S, KEEP_BEATS
 
 DROP_LEAD_S = 1.5
@@ -81,10 +83,12 @@ class ReplayPlayer:
         lo, hi = np.searchsorted(r.throws[:, 0], [now - (KEEP_BEATS + 10) * BEAT_S, now], side="right") \
             if len(r.throws) else (0, 0)
         throws = []
-        for _time, beat, ball, throw in r.throws[lo:hi]:
-            beat, ball, throw = int(beat), int(ball), int(throw)
+        lands = (SyncTimeline(Timing(), 1).lands if r.meta.get("sync") else lambda slot, a: slot + a)
+        for _time, beat, ball, code in r.throws[lo:hi]:
+            # a sync recording counts slots (sim/timeline.py) and writes a crossing even as its negative height
+            beat, ball, throw = int(beat), int(ball), throw_from_code(int(code))
             t = {"beat": beat, "hand": hand_of_beat(beat), "throw": throw, "ball": ball, "end": None, "reason": None}
-            if self._caught.get((ball, beat + throw), np.inf) <= now:
+            if self._caught.get((ball, lands(beat, throw)), np.inf) <= now:
                 t["end"] = "caught"
             elif (ball, beat) in dropped:
                 d = dropped[(ball, beat)]
