@@ -60,3 +60,16 @@ def test_the_statistics_keep_tallies_whose_pickle_does_not_grow_with_catches() -
         t.add(v)
     assert t.summary() == {"count": 3, "mean": 2.5, "max": 4.0}
     assert Tally().summary() == {"count": 0, "mean": 0.0, "max": 0.0}
+
+
+def test_a_juggler_nobody_polls_keeps_only_its_newest_events(monkeypatch) -> None:
+    """A run never polls the live view's events: they are bounded, not kept for the whole run."""
+    from juggling_studio.sim import juggler as jmod
+
+    monkeypatch.setattr(jmod, "EVENTS_KEPT", 6)
+    j = jmod.Juggler(preset="full")
+    j.start("3")
+    j.advance(4.0)
+    assert j.catches >= 10 and len(j._events) == 6
+    newest = j.poll_events()
+    assert len(newest) == 6 and newest[-1].time >= newest[0].time and not j.poll_events()

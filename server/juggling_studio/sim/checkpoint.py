@@ -128,7 +128,7 @@ def restore(juggler: Any, saved: dict[str, Any]) -> None:
     juggler.encounters.restore(saved["encounters"])
     if "world" in saved:
         juggler.world.restore(saved["world"])
-    juggler._events = []
+    juggler._events.clear()
     juggler.plans = {}  # the plans themselves are display only; the references drive the arms
     for side, fields in saved["planners"].items():
         planner = juggler.planners[side]

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 from typing import Any
@@ -54,6 +55,7 @@ FLIGHT_GUARD = 0.04  # s after takeoff before a contact counts as mid-flight (th
 APPROACH_GUARD = 0.06  # s before touchdown from which a contact is the catch's (rim) business
 LAUNCH_CLEARANCE = 0.15  # m from both hand sites for a flight to count as free (launch errors)
 CHECK_EVERY = 20  # steps between floor / in-hand checks (cheap: vectorized over the balls)
+EVENTS_KEPT = 10_000  # events kept for a poller between polls (a few minutes of juggling)
 TIMING = Timing()
 _DIVERGED = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL)
 T_TD = TIMING.t_cycle - TIMING.dwell  # nominal touchdown, in cycle time (0.24 s)
@@ -173,7 +175,9 @@ class Juggler:
         self.lock = threading.RLock()
         self.encounters = BallEncounters(self.contact_maps, [], ball_collisions)
         self.stream: ThrowStream | None = None
-        self._events: list[SimEvent] = []
+        # the newest events for a poller (the live view drains them every frame); a run that never polls
+        # keeps only these: unbounded, they grew a million-catch walk by ~300 bytes a catch
+        self._events: deque[SimEvent] = deque(maxlen=EVENTS_KEPT)
         self.pattern: str | None = None
         self._make_stream: Callable[[], ThrowStream] | None = None
         self.recorder: Any = None  # a run's trajectory recorder (sim/recorder.py), sampled every chunk
@@ -292,7 +296,8 @@ class Juggler:
 
     def poll_events(self) -> list[SimEvent]:
         with self.lock:
-            out, self._events = self._events, []
+            out = list(self._events)
+            self._events.clear()
             return out
 
     @property
@@ -334,7 +339,7 @@ class Juggler:
         self.beat = 0
         self.catches = 0
         self.drops: list[Drop] = []
-        self._events = []
+        self._events.clear()
         sync = getattr(stream, "sync", False)
         self.timeline = timeline_for(sync, TIMING, self.spb)
         self.throws: dict[int, int | str] = {k: stream.next_throw() for k in range(3)}
