@@ -73,7 +73,8 @@ def robustness_section(rows: list[dict[str, Any]], figure: str | None, source: s
             "planner found no plan within the limits, before any ball fell). Camera: 150 Hz, Gaussian noise per "
             "coordinate, frames seen by the Kalman filter that many ms after they were taken; limits: the WAM's "
             "continuous motor torques as actuator ranges and as planner constraints (docs/robot.md). The top-left "
-            "cell of \"limits off\" is the idealized run (exact ball states).\n"]
+            "cell of \"limits off\" is the idealized run (exact ball states). In the figure a run of 0 catches sits on "
+            "the bottom edge of the log axis.\n"]
     if not rows:
         return "\n".join(text) + "\nnot run yet: `juggling-studio campaign robustness`, then `juggling-studio report`.\n"
     grid = cells(rows)
