@@ -73,3 +73,21 @@ def test_a_juggler_nobody_polls_keeps_only_its_newest_events(monkeypatch) -> Non
     assert j.catches >= 10 and len(j._events) == 6
     newest = j.poll_events()
     assert len(newest) == 6 and newest[-1].time >= newest[0].time and not j.poll_events()
+
+
+def test_parked_balls_stay_where_they_are_parked() -> None:
+    """The balls a session does not juggle float in place (gravity compensated, no contacts). Compiled
+    without any gravcomp, MuJoCo ignored the run-time setting: they fell for the whole run, and a 3-ball
+    walk's physics was reset at 45,152 s when their height passed 1e10 m."""
+    from juggling_studio.sim import juggler as jmod
+
+    j = jmod.Juggler(preset="full")
+    j.start("3")
+    assert j.model.ngravcomp > 0
+    parked = [b for b in range(j.scene.n_balls) if b >= 3]
+    z0 = {b: float(j.data.qpos[j.scene.ball_qpos[b] + 2]) for b in parked}
+    j.advance(3.0)
+    assert j.catches >= 8 and not j.drops
+    for b in parked:
+        assert j.data.qpos[j.scene.ball_qpos[b] + 2] == pytest.approx(z0[b], abs=1e-9)
+        assert np.all(j.data.qvel[j.scene.ball_dof[b]:j.scene.ball_dof[b] + 6] == 0.0)

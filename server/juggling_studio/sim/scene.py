@@ -85,12 +85,26 @@ def _subtree_geoms(model: mujoco.MjModel, root: int) -> set[int]:
     return {g for g in range(model.ngeom) if model.geom_bodyid[g] in bodies}
 
 
+def _compile_with_parkable_balls(path: Path) -> mujoco.MjModel:
+    """The MJCF compiled with gravity compensation on every ball (a session sets it to 0 on the balls it
+    juggles, 1 on those it parks: `contacts.set_ball_contacts`). MuJoCo computes compensation only if
+    some body had it at compile time (`ngravcomp`): set at run time on a model compiled without it, it
+    did nothing, and the parked balls fell through the floor for the whole run, until at 45,152 s of
+    simulated time (a 3-ball walk's 96,289th catch) their height passed MuJoCo's 1e10 and it reset the
+    physics. A ball's gravcomp changes nothing else: the juggled balls' forces are the same bits."""
+    spec = mujoco.MjSpec.from_file(str(path))
+    for body in spec.bodies:
+        if body.name.startswith("ball"):
+            body.gravcomp = 1.0
+    return spec.compile()
+
+
 def load_scene(path: Path | str | None = None, timestep: float | None = None) -> Scene:
     """Load the MJCF and resolve the names of ARCHITECTURE.md."""
     path = Path(path) if path else default_scene_path()
     if not path.exists():
         raise FileNotFoundError(f"scene {path} not found (the robot package writes assets/juggler.xml)")
-    model = mujoco.MjModel.from_xml_path(str(path))
+    model = _compile_with_parkable_balls(path)
     if timestep is not None:
         model.opt.timestep = timestep
     J, A, B, S, G = (mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_ACTUATOR, mujoco.mjtObj.mjOBJ_BODY,
