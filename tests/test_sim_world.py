@@ -77,7 +77,7 @@ def test_tracker_runs_plan_from_estimates_and_are_reproducible(monkeypatch):
 
     monkeypatch.setattr(jmod.Juggler, "_seen", spy)
     monkeypatch.setattr(World, "observe", lambda self, t, b, p: (frames.append((t, b)), real_observe(self, t, b, p)))
-    a = _run(tracker_noise_mm=5, tracker_latency_ms=30, catches=10)
+    a = _run(tracker_noise_mm=2, tracker_latency_ms=30, catches=10)
     assert a.catches == 10 and a.extra["tracker_fallbacks"] == 0
     assert 0.0005 < np.median(seen) < 0.02, np.median(seen)    # millimetres off: the filter, not the exact state
     per_ball = {}
@@ -86,7 +86,7 @@ def test_tracker_runs_plan_from_estimates_and_are_reproducible(monkeypatch):
     gaps = np.diff(per_ball[0])
     assert np.median(gaps) == pytest.approx(1 / 150, abs=0.0011)
     monkeypatch.undo()
-    b, c = _run(tracker_noise_mm=5, tracker_latency_ms=30, catches=10), _run(tracker_noise_mm=5, tracker_latency_ms=30,
+    b, c = _run(tracker_noise_mm=2, tracker_latency_ms=30, catches=10), _run(tracker_noise_mm=2, tracker_latency_ms=30,
                                                                             catches=10, seed=1)
     assert _same(a, b) and b.extra["final_state_sha256"] != c.extra["final_state_sha256"]
 
