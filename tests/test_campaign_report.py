@@ -83,3 +83,12 @@ def test_the_robustness_map_spans_noise_latency_and_limits_from_the_idealized_co
             if c.patterns == ("423",)} == {(n, lat, lim) for n in NOISE_MM for lat in LATENCY_MS for lim in (False, True)}
     with pytest.raises(ValueError, match="positive whole number"):
         campaign_spec("robustness", seeds=0)
+
+
+def test_the_soak_plot_draws_each_segments_memory_with_its_slope(tmp_path) -> None:
+    from juggling_studio.evaluation.plots import plot_memory
+
+    seg = lambda a, b, mb0, slope: {"rss_mb": [[c, mb0 + slope * c] for c in range(a, b, 1000)]}  # noqa: E731
+    result = {"extra": {"segments": [seg(1000, 50_000, 300.0, 0.0), seg(50_000, 90_000, 310.0, 1e-4)]}}
+    out = plot_memory(result, tmp_path / "soak.png", "test")
+    assert out.stat().st_size > 5000

@@ -128,3 +128,23 @@ def make_plots(directory: Path | None = None, preset: str = "full") -> list[Path
     return [plot_touchdown_error(chosen, out / "touchdown_error.png"),
             plot_combinations(chosen, out / "combinations.png"),
             plot_catches(results, out / "catches.png")]
+
+
+def plot_memory(result: dict, path: Path, label: str = "") -> Path:
+    """The soak's curve: resident memory sampled at each checkpoint (every 1000 catches) of a run, one
+    line per segment (each process that ran part of it), with the slope of its second half."""
+    fig, ax = plt.subplots(figsize=(6.4, 3.2))
+    for i, seg in enumerate(result.get("extra", {}).get("segments", [])):
+        pts = np.asarray(seg.get("rss_mb", []), dtype=float)
+        if len(pts) < 2:
+            continue
+        half = pts[len(pts) // 2:]
+        slope = np.polyfit(half[:, 0], half[:, 1], 1)[0] * 1e5 if len(half) > 1 else 0.0
+        ax.plot(pts[:, 0], pts[:, 1], marker=".", ms=3, label=f"segment {i + 1}: {slope:+.1f} MB per 100,000 catches "
+                                                               "(second half)")
+    ax.set_xlabel("catches")
+    ax.set_ylabel("resident memory (MB)")
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=7)
+    ax.set_title(label or "resident memory of a long run", fontsize=9)
+    return _save(fig, path)
