@@ -77,14 +77,18 @@ def test_a_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path, pla
     db = tmp_path / "results" / "campaigns.sqlite"
     deadline = time.monotonic() + 240
     before = None
+    busy = status = None
     while time.monotonic() < deadline and proc.poll() is None:
         if db.exists():
             c = next(iter(Ledger(db).list("must-show")), None)
-            if c and c["counts"]["done"] >= 3 and c["counts"]["running"] >= 1:
-                # meanwhile a second driver of the same campaign is refused, and --status reads it
+            if c and busy is None and c["counts"]["running"] >= 1:
+                # while it runs a second driver of the same campaign is refused, and --status reads it
+                # (checked first: each is a new process, and the campaign must not end meanwhile)
                 busy = subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
                 status = subprocess.run([*cmd[:5], "--catches", "2", "--status"], cwd=REPO, env=env,
                                         capture_output=True, text=True, timeout=120)
+                continue
+            if c and busy is not None and c["counts"]["done"] >= 3 and c["counts"]["running"] >= 1:
                 workers = _children(proc.pid)
                 proc.send_signal(signal.SIGKILL)
                 proc.wait(timeout=30)
