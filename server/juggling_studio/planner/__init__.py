@@ -63,6 +63,9 @@ class CycleRequest:
     preset: str = "full"
     disabled: frozenset[str] = frozenset()
     incoming_throw: int | None = None   # optional: else inferred from the incoming arc's fall speed
+    # optional: the takeoff of next_throw as placed (planner/avoidance.py), its point p and velocity v at
+    # t = 0.48 s; None: the hand's nominal takeoff point and eq. (1) velocity
+    takeoff: BallArc | None = None
 
 
 from juggling_studio.planner.constraints import CONSTRAINTS, PRESETS, constraint_names  # noqa: E402

@@ -51,8 +51,11 @@ def _hand_model(side: str, points) -> HandModel:
         axis = -(v_takeoff(thrower, a) + sw.GRAVITY * timing.flight_time(a)) if a else np.array([0, 0, 1.0])
         return sw.solve_ik(hk, td[side], axis).q
 
+    def pose_at(point: np.ndarray, axis: np.ndarray, seed: np.ndarray) -> np.ndarray:
+        return sw.solve_ik(hk, point, axis, seeds=[seed]).q
+
     return HandModel(side, kin, hk.q_min.copy(), hk.q_max.copy(), td[side], to[side],
-                     lambda a: v_to[a].copy(), _PerThrow(touchdown_pose), _PerThrow(takeoff_pose))
+                     lambda a: v_to[a].copy(), _PerThrow(touchdown_pose), _PerThrow(takeoff_pose), pose_at)
 
 
 class _PerThrow(dict):

@@ -386,6 +386,14 @@ PRESETS: dict[str, frozenset[str]] = {
 OPTIONAL_NAMES = frozenset({"motor-torque", "motor-speed"})
 PRESETS["full+limits"] = _ALL | OPTIONAL_NAMES
 _ALL = _ALL | OPTIONAL_NAMES
+# Choices made before the optimizer, by name: no rows, they set the targets of rows that exist.
+# "ball-clearance": each throw's takeoff and touchdown points are placed so that balls in flight keep a
+# ball diameter and a margin apart (planner/avoidance.py; the sim places the throws, the cycle's rows
+# (3)-(4) then pin the placed point and velocity).
+CHOICE_NAMES = frozenset({"ball-clearance"})
+PRESETS["full+avoid"] = PRESETS["full"] | CHOICE_NAMES
+PRESETS["full+limits+avoid"] = PRESETS["full+limits"] | CHOICE_NAMES
+_ALL = _ALL | CHOICE_NAMES
 # ---- end issue 12
 
 

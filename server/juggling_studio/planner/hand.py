@@ -23,6 +23,8 @@ class HandModel:
     takeoff_velocity: Callable[[int], np.ndarray]    # per throw (eq. 1); zero for a 0-throw
     q_touchdown: dict[int, np.ndarray]               # per incoming throw (0: none): nominal IK, initial guesses
     q_takeoff: dict[int, np.ndarray]                 # per throw: the funnel along its takeoff velocity
+    # IK for a throw placed elsewhere (planner/avoidance.py): (point, funnel axis, seed posture) -> q
+    pose_at: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray] | None = None
 
     def fingerprint(self) -> str:
         """Hash of everything that enters the compiled problem (not the switches: they are bounds)."""

@@ -23,7 +23,7 @@ import numpy as np
 from juggling_studio.planner import BallArc, CycleRequest
 from juggling_studio.planner import between_knots
 from juggling_studio.planner.constraints import (
-    BY_NAME, CONSTRAINTS, D_NEAR, N_BALL_SLOTS, CycleContext, constraint_names,
+    BY_NAME, CHOICE_NAMES, CONSTRAINTS, D_NEAR, N_BALL_SLOTS, CycleContext, constraint_names,
 )
 from juggling_studio.planner.compile import build_in_background, compiled_library, library_path, note_ready
 from juggling_studio.planner.hand import HandModel, from_robot
@@ -50,7 +50,7 @@ APPROACH_TIMES = np.arange(T_TD - 0.04, T_TD - 1e-9, 0.002)
 # The paper keeps (8) "as long as the hand is roughly directed toward the ball": this is where it is not.
 # Not in `baseline` and `baseline-paper` ([1]'s planner as it is), nor in `no-repair` (full without it).
 REPAIR_DROPS = frozenset({"pre-touchdown"})
-REPAIRED_PRESETS = frozenset({"full", "no-rollout", "no-premature-contact", "no-takeoff-axis", "no-touchdown-axis"})
+REPAIRED_PRESETS = frozenset({"full", "full+avoid", "no-rollout", "no-premature-contact", "no-takeoff-axis", "no-touchdown-axis"})
 # The SQP (sqp.py) is tried first from the solutions of the same triple (the previous one, then the
 # library's), whose active set is (nearly) the one sought; the fallbacks are IPOPT's. False: IPOPT only.
 SQP_ENABLED = True
@@ -184,7 +184,7 @@ class Planner:
             raise PlanningError("incoming must be None exactly when next_throw == 0 "
                                 "(a caught ball is always thrown again; an empty hand throws a 0)")
         try:
-            missing = constraint_names(req.preset, req.disabled) - self._names
+            missing = constraint_names(req.preset, req.disabled) - self._names - CHOICE_NAMES
         except ValueError as exc:
             raise PlanningError(str(exc)) from None
         if missing:   # issue 12
@@ -209,11 +209,14 @@ class Planner:
             p[NZ + 6 * s:NZ + 6 * s + 6] = np.concatenate([b0, v0])
             active[s] = True
             in_hand[s] = np.linalg.norm(b0 - x0) < D_NEAR
-        v_to = np.asarray(self.hand.takeoff_velocity(req.next_throw), float)
+        b_to, v_to = self.hand.b_takeoff, np.asarray(self.hand.takeoff_velocity(req.next_throw), float)
+        takeoff = getattr(req, "takeoff", None)
+        if takeoff is not None and req.next_throw:   # a placed throw (planner/avoidance.py)
+            b_to, v_to = _vec("takeoff.p", takeoff.p, 3), _vec("takeoff.v", takeoff.v, 3)
         p[P_DIR:P_DIR + 3] = v_to / np.linalg.norm(v_to) if req.next_throw else np.array([0, 0, 1.0])
-        p[P_NOMINAL:P_NOMINAL + NZ] = np.concatenate(self._lq.terminal(self.hand, req.next_throw))
+        p[P_NOMINAL:P_NOMINAL + NZ] = np.concatenate(self.nominal_start(req.next_throw, takeoff))
         speed = float(np.linalg.norm(req.incoming.at(T_TD)[1])) if req.incoming is not None else 0.0
-        ctx = CycleContext(req.prev_throw, inc_throw, req.next_throw, self.hand.b_takeoff, v_to, active,
+        ctx = CycleContext(req.prev_throw, inc_throw, req.next_throw, b_to, v_to, active,
                            in_hand, self.hand.q_lower, self.hand.q_upper, speed)
         return ctx, p, inc_throw
 
@@ -458,9 +461,12 @@ class Planner:
         finally:
             self.recent = recent
 
-    def nominal_start(self, throw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The joint state at the end of an ideal throw (or at rest for a 0-throw)."""
-        return self._lq.terminal(self.hand, throw)
+    def nominal_start(self, throw: int, takeoff: BallArc | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The joint state at the end of an ideal throw (or at rest for a 0-throw); `takeoff`: a placed
+        throw's takeoff point and velocity (default: the hand's nominal ones)."""
+        if takeoff is None or throw == 0:
+            return self._lq.terminal(self.hand, throw)
+        return self._lq.terminal_at(self.hand, throw, np.asarray(takeoff.p, float), np.asarray(takeoff.v, float))
 
     def _library_file(self):
         return cache_dir() / "planner" / f"library_{self._library_key}.npz"
@@ -520,6 +526,7 @@ class _LQGuess:
 
     def __init__(self, problem: Problem):
         self._term: dict[int, tuple] = {}
+        self._term_at: dict[tuple, tuple] = {}   # placed throws (planner/avoidance.py)
         w, p = problem.w, problem.p
         z0 = p[:NZ]
         self.hess = np.asarray(ca.evalf(ca.hessian(problem.f, w)[0]))
@@ -548,13 +555,8 @@ class _LQGuess:
         q = np.asarray(hand.q_takeoff[throw], float)
         if throw == 0:
             return q, np.zeros(4), np.zeros(4)
-        v = np.asarray(hand.takeoff_velocity(throw), float)
-        jac = _numeric_jacobian(hand, q)
-        qd = np.linalg.pinv(jac) @ v
-        bias = hand.fk(q, qd, np.zeros(4))[2]
-        qdd = np.linalg.pinv(jac) @ (GRAVITY - bias)
-        self._term[throw] = (q, qd, qdd)
-        return q, qd, qdd
+        self._term[throw] = _takeoff_rates(hand, q, np.asarray(hand.takeoff_velocity(throw), float))
+        return self._term[throw]
 
     def shift(self, dz0: np.ndarray) -> np.ndarray:
         """Change of the LQ trajectory for a change dz0 of the start state (all targets kept)."""
@@ -569,14 +571,33 @@ class _LQGuess:
     def terminal(self, hand: HandModel, throw: int):
         return tuple(a.copy() for a in self._terminal_cached(hand, throw))
 
+    def terminal_at(self, hand: HandModel, throw: int, point: np.ndarray, velocity: np.ndarray):
+        """The takeoff state of a throw placed elsewhere: IK at `point` with the funnel along `velocity`
+        (seeded from the nominal takeoff posture), hand velocity `velocity`, acceleration g."""
+        key = (throw, *np.round(point, 9), *np.round(velocity, 9))
+        if key not in self._term_at:
+            if hand.pose_at is None:
+                raise PlanningError(f"the {hand.side} hand model has no IK (pose_at): it cannot throw from {point}")
+            q = np.asarray(hand.pose_at(point, velocity, hand.q_takeoff[throw]), float)
+            self._term_at[key] = _takeoff_rates(hand, q, velocity)
+        return tuple(a.copy() for a in self._term_at[key])
+
     def guess(self, hand: HandModel, p: np.ndarray, ctx: CycleContext) -> np.ndarray:
-        q, qd, qdd = self.terminal(hand, ctx.next_throw)
-        rhs = [-np.asarray(self._dyn0(p)).ravel(), np.concatenate([q, qd, qdd])]
+        # the takeoff state the request set as the posture target (the nominal one, or a placed throw's)
+        rhs = [-np.asarray(self._dyn0(p)).ravel(), p[P_NOMINAL:P_NOMINAL + NZ].copy()]
         if ctx.catches:
             rhs.append(np.asarray(hand.q_touchdown[ctx.incoming_throw], float))
         inv, m = self._kkt[ctx.catches]
         b = np.concatenate([-np.asarray(self._grad0(p)).ravel(), *rhs])
         return (inv @ b)[:NW]
+
+
+def _takeoff_rates(hand: HandModel, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, qd, qdd) at a takeoff posture q: minimum-norm rates for hand velocity v and acceleration g."""
+    jac = _numeric_jacobian(hand, q)
+    qd = np.linalg.pinv(jac) @ v
+    bias = hand.fk(q, qd, np.zeros(4))[2]
+    return q, qd, np.linalg.pinv(jac) @ (GRAVITY - bias)
 
 
 def _numeric_jacobian(hand: HandModel, q: np.ndarray) -> np.ndarray:
