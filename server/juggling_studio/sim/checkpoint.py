@@ -108,6 +108,7 @@ def capture(juggler: Any) -> dict[str, Any]:
         "encounters": juggler.encounters.state(),
         "planners": planners,
         "world": juggler.world.state(),  # the tracker's filters, frames and noise generator (sim/world.py)
+        **({"placer": juggler.placer.state()} if juggler.placer is not None else {}),  # ball-ball avoidance
     }
 
 
@@ -128,6 +129,8 @@ def restore(juggler: Any, saved: dict[str, Any]) -> None:
     juggler.encounters.restore(saved["encounters"])
     if "world" in saved:
         juggler.world.restore(saved["world"])
+    if "placer" in saved:
+        juggler.placer.restore(saved["placer"])
     juggler._events = []
     juggler.plans = {}  # the plans themselves are display only; the references drive the arms
     for side, fields in saved["planners"].items():

@@ -130,8 +130,9 @@ class Juggler:
                  disabled: Iterable[str] = (), ball_collisions: bool = False,
                  world: WorldOptions | None = None) -> None:
         world = world or WorldOptions()
-        if world.torque_limits and preset == "full":
-            preset = LIMITS_PRESET  # the robot's limits in the scene need a planner that keeps to them
+        if world.torque_limits and preset in ("full", "full+avoid"):
+            # the robot's limits in the scene need a planner that keeps to them
+            preset = LIMITS_PRESET + preset[len("full"):]
         self.preset, self.seed = preset, seed
         self.ball_collisions = ball_collisions
         self.disabled = frozenset(disabled)
@@ -154,6 +155,8 @@ class Juggler:
         self.planners = {s: factory(s) for s in SIDES}
         self.lock = threading.RLock()
         self.encounters = BallEncounters(self.contact_maps, [], ball_collisions)
+        self.avoid = _places_throws(preset, self.disabled)  # ball-ball avoidance: throws placed (planner/avoidance.py)
+        self.placer: Any = None
         self.stream: ThrowStream | None = None
         self._events: list[SimEvent] = []
         self.pattern: str | None = None
@@ -303,6 +306,7 @@ class Juggler:
         # the virtual past before t = 0 (start.virtual_past): ball j is due (thrown next) at beat j,
         # thrown at a virtual beat < 0 with a throw the arms can make (never the 1-ball cascade's 1)
         past = virtual_past(b, stream.max_height)
+        self.placer = self._place_start(past, stream.max_height) if self.avoid else None
         self.due: dict[int, int] = {j: j for j in range(b)}
         self.flights: dict[int, Flight] = {j: Flight(j, past.throw_of(j), past.thrown(j), j) for j in range(b)}
         self.active = list(range(b))
@@ -325,7 +329,7 @@ class Juggler:
             incoming_l = self._arc_at(self._nominal_arc(past.thrown(1), past.throw_of(1)), -TIMING.beat)
         try:
             plan_l = self._plan("left", q_l, qd_l, qdd_l, prev=prev_l, nxt=self.throws[1], incoming=incoming_l,
-                                inc_throw=past.throw_of(1) if b > 1 else None, others=[])
+                                inc_throw=past.throw_of(1) if b > 1 else None, others=[], beat=1)
             self._require_converged(plan_l, prev_l, past.throw_of(1) if b > 1 else 0, self.throws[1])
             self._set_reference("left", plan_l, start_step=-self.spb, q_before=None)
         except Exception as exc:  # noqa: BLE001 - the run ends with its reason before anything moves
@@ -367,20 +371,46 @@ class Juggler:
                                    for g in sc.ball_geom]
         set_ball_contacts(sc, balls, self.ball_collisions, self._ball_contact0)
 
+    def _place_start(self, past: Any, max_height: int) -> Any:
+        """A new session's throw placer, with the virtual past and the three committed throws placed
+        in beat order (as a running juggler would have placed them)."""
+        from juggling_studio.planner.avoidance import ThrowPlacer
+
+        placer = ThrowPlacer(max_height)
+        for beat in range(-len(past.loop) - max(past.loop), 0):
+            placer.place(beat, past.at(beat))
+        for beat in sorted(self.throws):
+            placer.place(beat, self.throws[beat])
+        return placer
+
+    def _takeoff_arc(self, beat: int) -> Any:
+        """The placed takeoff of the throw of `beat` as the planner takes it (None: the nominal one)."""
+        if self.placer is None or self.placer.placement(beat) is None:
+            return None
+        from juggling_studio.planner import BallArc
+
+        p, v = self._takeoff(beat, self.placer.placed[beat][0])
+        return BallArc(TIMING.t_cycle, p, v)
+
     def _takeoff_state(self, side: str, beat: int, throw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Joint state at the end of an ideal throw: the planner's own when it has one (so the first
         cycle starts where its warm starts were made), else from the hand kinematics (a 0-throw: at
         rest in the pose of a 2)."""
         nominal = getattr(self.planners[side], "nominal_start", None)
         if nominal is not None:
-            return tuple(np.asarray(x, float).copy() for x in nominal(throw))  # type: ignore[return-value]
+            placed = self._takeoff_arc(beat)
+            out = nominal(throw) if placed is None else nominal(throw, placed)
+            return tuple(np.asarray(x, float).copy() for x in out)  # type: ignore[return-value]
         if throw == 0:
             q, _, _ = self.kin[side].takeoff_state(*self._takeoff(beat, 2))
             return q, np.zeros_like(q), np.zeros_like(q)
         return self.kin[side].takeoff_state(*self._takeoff(beat, throw))
 
     def _takeoff(self, beat: int, throw: int) -> tuple[np.ndarray, np.ndarray]:
-        """Nominal takeoff point and velocity (eq. 1) of `throw` at `beat`."""
+        """Takeoff point and velocity (eq. 1) of `throw` at `beat`: nominal, or as placed."""
+        placed = self.placer.placement(beat) if self.placer is not None else None
+        if placed is not None:
+            return np.array(placed.takeoff), placed.velocity(throw, TIMING)
         side = hand_of_beat(beat)
         to = self.points[side][0]
         td = self.points[hand_of_beat(beat + throw)][1]
@@ -404,13 +434,17 @@ class Juggler:
 
     # ------------------------------------------------------------------ planning
     def _plan(self, side: str, q0, qd0, qdd0, prev: int, nxt: int, incoming, inc_throw: int | None,
-              others: list) -> PlanLike:
+              others: list, beat: int) -> PlanLike:
+        """Plan the cycle of `side` that ends with the takeoff of `beat` (throw `nxt`)."""
         from juggling_studio.planner import BallArc, CycleRequest  # the planner package is heavy: load on use
 
         arc = BallArc(0.0, incoming[0], incoming[1]) if incoming is not None else None
         # The schedule knows the incoming throw's height; a planner that takes it need not infer it
         # from the fall speed (which misreads a ball slowed by a rim hit, e.g. as a 1).
         extra = {"incoming_throw": inc_throw} if "incoming_throw" in CycleRequest.__dataclass_fields__ else {}
+        placed = self._takeoff_arc(beat)
+        if placed is not None:
+            extra["takeoff"] = placed
         req = CycleRequest(side=side, q0=np.asarray(q0, float), qd0=np.asarray(qd0, float),
                            qdd0=np.asarray(qdd0, float), prev_throw=prev, next_throw=nxt, incoming=arc,
                            others=[BallArc(0.0, p, v) for p, v in others], preset=self.preset,
@@ -520,13 +554,15 @@ class Juggler:
         # commit the throw two beats ahead: the hand plans for it now
         if k + 2 not in self.throws:  # (the start commits beats 0..2 at once)
             self.throws[k + 2] = self.stream.next_throw()  # type: ignore[union-attr]
+            if self.placer is not None:
+                self.placer.place(k + 2, self.throws[k + 2])
         nxt = self.throws[k + 2]
         inc_ball = self.due.get(k + 2)
         incoming = self._ball_state(inc_ball) if inc_ball is not None else None
         inc_throw = self.flights[inc_ball].throw if inc_ball is not None else None
         if incoming is not None:
             pred, _ = ballistic(incoming[0], incoming[1], T_TD)
-            self.stats.touchdown(inc_throw, float(np.linalg.norm(pred - self.points[side][1])))
+            self.stats.touchdown(inc_throw, float(np.linalg.norm(pred - self._touchdown_point(inc_ball, side))))
             incoming = self._seen(inc_ball, now, incoming)  # what the camera made of it (exact when off)
         # the other balls in flight (for premature-contact avoidance), the one just thrown first
         others = [self._seen(b, now) for b in self.active if b not in (inc_ball, ball)
@@ -545,7 +581,7 @@ class Juggler:
         culprit = inc_ball if inc_ball is not None else ball
         try:
             plan = self._plan(side, q0, qd0, qdd0, prev=a, nxt=nxt, incoming=incoming, inc_throw=inc_throw,
-                              others=others)
+                              others=others, beat=k + 2)
             self._require_converged(plan, a, inc_throw or 0, nxt)
             self._set_reference(side, plan, start_step=self.step, q_before=None)
         except Exception as exc:  # noqa: BLE001 - a run ends with a result that says why, never a traceback
@@ -578,6 +614,11 @@ class Juggler:
             v_launch = v - GRAVITY * (now - TIMING.time_of_beat(fl.thrown))
             _, v_nominal = self._takeoff(fl.thrown, fl.throw)
             self.stats.launch(fl.throw, float(np.linalg.norm(v_launch - v_nominal)))
+
+    def _touchdown_point(self, ball: int, side: str) -> np.ndarray:
+        """Where a ball in flight was aimed: the catching hand's nominal touchdown point, or as placed."""
+        placed = self.placer.placement(self.flights[ball].thrown) if self.placer is not None else None
+        return self.points[side][1] if placed is None else np.array(placed.touchdown)
 
     @staticmethod
     def _touchdown_time(fl: Flight) -> float:
@@ -707,6 +748,13 @@ class Juggler:
                 if abs(now - self._touchdown_time(fl)) < 0.5 * self.h:  # checks fall on touchdowns
                     self.stats.catch_offset(fl.throw, dist)
                 fl.seen_in_hand |= dist < IN_HAND
+
+
+def _places_throws(preset: str, disabled: frozenset[str]) -> bool:
+    """Whether the preset asks for ball-ball avoidance (the "ball-clearance" choice, planner/avoidance.py)."""
+    from juggling_studio.planner.constraints import CHOICE_NAMES, PRESETS, constraint_names
+
+    return preset in PRESETS and bool(constraint_names(preset, disabled) & CHOICE_NAMES)
 
 
 __all__ = ["Juggler", "SimEvent", "Drop", "RunStats", "asdict"]

@@ -280,7 +280,7 @@ def check_world(config: RunConfig) -> None:
                              f"(the plan must act before its catch) or 'measured', got {lat!r}")
     if not isinstance(config.torque_limits, bool):
         raise RunConfigError(f"torque limits must be true or false, got {config.torque_limits!r}")
-    if config.torque_limits and config.preset not in ("full", "full+limits"):
+    if config.torque_limits and config.preset not in ("full", "full+limits", "full+avoid", "full+limits+avoid"):
         raise RunConfigError(f"torque limits need the full+limits planner, which extends the full preset, not "
                              f"{config.preset!r}: use --preset full (or drop --torque-limits)")
 
