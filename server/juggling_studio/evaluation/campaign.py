@@ -13,6 +13,8 @@ keeps each run's status in the ledger, so that it can be stopped and resumed.
   premature-contact constraints (9)-(11), 500 seeds each.
 - `additions`: the same walks with `full` and with `full` minus each of this project's additions:
   (4'), (7') and the approach repair.
+- `collisions`: Table I (the 96 above) with ball-ball contacts on, with `full` (before) and `full+avoid`
+  (after the avoidance, planner/avoidance.py).
 - `must-show`, `baseline`, `no-rollout`, `no-premature-contact`: the earlier checks.
 """
 
@@ -48,6 +50,8 @@ CAMPAIGNS: dict[str, CampaignKind] = {
                               ("no-rollout", "no-premature-contact"), seeds=500),
     "additions": CampaignKind("5-ball height-9 walks, full and full without (4'), (7'), the repair",
                               ("full", "no-takeoff-axis", "no-touchdown-axis", "no-repair"), seeds=100),
+    "collisions": CampaignKind("the 96 Table I patterns with ball-ball contacts on, before (full) and after "
+                               "(full+avoid) the avoidance, 1000 catches each", ("full", "full+avoid")),
     "must-show": CampaignKind("the must-show patterns, two transitions, one 10x walk (full)"),
     "baseline": CampaignKind("the must-show patterns with the baseline preset"),
     "no-rollout": CampaignKind("5-ball height-9 walks without roll-out (12)", seeds=10),
@@ -135,6 +139,9 @@ def check_spec(spec: CampaignSpec) -> None:
 def _configs(name: str, catches: int, seeds: int, presets: tuple[str, ...]) -> list[RunConfig]:
     if name == "table1":
         return [RunConfig("pattern", (p,), catches=catches, preset=pr) for pr in presets for p in table1_patterns()]
+    if name == "collisions":
+        return [RunConfig("pattern", (p,), catches=catches, preset=pr, ball_collisions=True)
+                for pr in presets for p in table1_patterns()]
     if name == "transitions":
         return [RunConfig("between", pair, catches=catches, preset=pr) for pr in presets for pair in transition_pairs()]
     if name in ("ablations", "additions"):
