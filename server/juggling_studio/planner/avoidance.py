@@ -17,12 +17,14 @@ row allows 15 deg) and the catching hand reaches the touchdown point inside its 
 
 The choice (`ThrowPlacer.place`), made when a throw is committed (two beats ahead), from the planned arcs
 of every throw placed so far, each pair checked exactly over its common flight time (`clearance.py`):
-1. hard: how far its smallest clearance to the placed arcs in flight with it falls short of CLEARANCE;
+1. hard: how far its smallest clearance to the placed arcs in flight with it falls short of CLEARANCE,
+   or, if larger, how far it falls short against itself repeated by this hand every two beats (a steady
+   chain of equal throws);
 2. soft: for each throw not committed yet that will fly with it (each beat before its touchdown, each
    height the siteswap still allows there), how far that throw's best candidate, against this one and
-   the placed arcs, falls short; and the same for this hand repeating the throw as placed. Why: a ball
-   arriving at a hand is thrown before the ball that hand sends up just before the arrival (423: the 3
-   before the 4), and the later throw, near its own takeoff, has little room to dodge;
+   the placed arcs, falls short. Why: a ball arriving at a hand is thrown before the ball that hand
+   sends up just before the arrival (423: the 3 before the 4), and the later throw, near its own
+   takeoff, has little room to dodge;
 3. the move from this hand's last placement of the same throw, plus NOMINAL_PULL times the move from the
    nominal points, plus AXIS_WEIGHT per degree of axis error.
 Candidates are ranked by (1), then (2), then (3), each in whole millimetres. The choice depends only on the
@@ -278,7 +280,8 @@ class ThrowPlacer:
         mm = lambda x: np.round(x * 1000.0)   # noqa: E731 - rank in whole millimetres
         moved = np.abs(self.cands.offsets - self.cands.offsets[self.last.get((side, throw), self.cands.nominal_index())])
         cost = cost * NOMINAL_PULL + moved.sum(axis=1)
-        order = np.lexsort((mm(cost), mm(soft), mm(hard), ~ok))
+        chain = self._repeat_shortfall(side, throw)
+        order = np.lexsort((mm(cost), mm(soft), mm(np.maximum(hard, chain)), ~ok))
         i = int(order[0]) if ok[order[0]] else self.cands.nominal_index()
         self.last[(side, throw)] = i
         return self._record(beat, throw, Placement(tuple(float(c) for c in to[i]), tuple(float(c) for c in td[i])))
@@ -303,9 +306,7 @@ class ThrowPlacer:
     def _future_shortfall(self, beat: int, throw: int) -> np.ndarray:
         """Sum over the throws still to come that fly with this one (beats beat+1 .. before its touchdown,
         every height still allowed there) of how far the slack of their best candidate, against this one
-        and against the arcs already placed, stays below zero; plus the same for this hand repeating this
-        throw as placed every two beats (a chain of equal throws: each one-step look could be met while
-        their spacing shrank from throw to throw, 8s came to 65 mm)."""
+        and against the arcs already placed, stays below zero."""
         landing = {b + a for b, (a, _) in self.placed.items()} | {beat + throw}
         side = hand_of_beat(beat)
         total = np.zeros(len(self.cands.offsets))
@@ -320,9 +321,19 @@ class ThrowPlacer:
                 others = self._known_slack(b, h, yto, yv)                       # (n_Y,): the placed arcs
                 best = np.minimum(pair, others[None]).max(axis=1)
                 total += np.maximum(-best, 0.0)
-        for delta in range(2, throw - 1, 2):   # the hand repeating this throw as placed (a steady pattern)
-            total += np.maximum(-self.cands.repeat_slack(side, throw, delta), 0.0)
         return total
+
+    def _repeat_shortfall(self, side: str, throw: int) -> np.ndarray:
+        """Per candidate: the largest shortfall between it and the same throw repeated as placed by this
+        hand every two beats while it flies (a steady pattern's chain of equal throws). Ranked with the
+        hard shortfall (the larger of the two), not after it: where the arcs of the entry from the ground
+        state allowed only short 8s (0.22 m from takeoff to touchdown), 86's chain of 8s, 0.48 s apart on
+        one parabola, settled at 65 mm for good; a transient shortfall against the entry is the lesser
+        harm than a permanent one."""
+        out = np.zeros(len(self.cands.offsets))
+        for delta in range(2, throw - 1, 2):
+            out = np.maximum(out, -self.cands.repeat_slack(side, throw, delta))
+        return out
 
     def _forget_before(self, t: float) -> None:
         """Drop the placements whose flights ended long before t (a walk runs for hours)."""
