@@ -23,7 +23,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     run.add_argument("--balls", type=int, help="balls of a --walk")
     run.add_argument("--max-height", type=int, default=9, help="highest throw (default 9)")
     run.add_argument("--catches", type=int, default=1000, help="stop after this many catches (default 1000)")
-    run.add_argument("--preset", default="full", help="constraint preset: full, baseline, no-rollout, "
+    run.add_argument("--preset", default="full", help="constraint preset: full, full+avoid (ball-ball avoidance), baseline, no-rollout, "
                                                       "no-premature-contact")
     run.add_argument("--seed", type=int, default=0)
     run.add_argument("--ball-collisions", action="store_true",

@@ -294,13 +294,16 @@ class ThrowPlacer:
     def _known_slack(self, beat: int, throw: int, to: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Per candidate of a throw at `beat`: its smallest slack to the placed arcs of earlier beats."""
         t0 = self.timing.time_of_beat(beat)
-        t1 = t0 + self.timing.flight_time(throw)
-        known = [(b, self.arc(b)) for b in self.placed if b < beat]
-        known = [(b, a) for b, a in known if a.t1 > t0]
+        return self._slack_to_placed(np.full(len(to), t0), np.full(len(to), t0 + self.timing.flight_time(throw)),
+                                     to, v, before=beat)
+
+    def _slack_to_placed(self, t0, t1, to, v, before: int) -> np.ndarray:
+        """Per arc (times (n,), points, velocities): its smallest slack to the arcs placed before a beat."""
+        known = [a for a in (self.arc(b) for b in self.placed if b < before) if a.t1 > t0.min()]
         if not known:
             return np.full(len(to), np.inf)
-        at0, at1 = np.array([a.t0 for _, a in known]), np.array([a.t1 for _, a in known])
-        ap, av = np.array([a.p for _, a in known]), np.array([a.v for _, a in known])
+        at0, at1 = np.array([a.t0 for a in known]), np.array([a.t1 for a in known])
+        ap, av = np.array([a.p for a in known]), np.array([a.v for a in known])
         return pair_slack(t0, t1, to, v, at0, at1, ap, av).min(axis=1)
 
     def _future_shortfall(self, beat: int, throw: int) -> np.ndarray:
@@ -309,18 +312,27 @@ class ThrowPlacer:
         and against the arcs already placed, stays below zero."""
         landing = {b + a for b, (a, _) in self.placed.items()} | {beat + throw}
         side = hand_of_beat(beat)
-        total = np.zeros(len(self.cands.offsets))
+        groups = []   # (pair slack (n_X, n_Y), start, stop) per future (beat, height)
+        parts = []
+        n = 0
         for b in range(beat + 1, beat + throw - 1):
+            tb = self.timing.time_of_beat(b)
             for h in range(2, self.max_height + 1):
                 if b + h in landing:
                     continue
                 yto, yv = self.cands.feasible(hand_of_beat(b), h)
-                if not len(yto):
-                    continue
-                pair = self.cands.pair_slack(side, throw, b - beat, h)          # (n_X, n_Y)
-                others = self._known_slack(b, h, yto, yv)                       # (n_Y,): the placed arcs
-                best = np.minimum(pair, others[None]).max(axis=1)
-                total += np.maximum(-best, 0.0)
+                if len(yto):
+                    groups.append((self.cands.pair_slack(side, throw, b - beat, h), n, n + len(yto)))
+                    parts.append((np.full(len(yto), tb), np.full(len(yto), tb + self.timing.flight_time(h)), yto, yv))
+                    n += len(yto)
+        total = np.zeros(len(self.cands.offsets))
+        if not groups:
+            return total
+        t0, t1, yto, yv = (np.concatenate(c) for c in zip(*parts))
+        others = self._slack_to_placed(t0, t1, yto, yv, before=beat)   # every future candidate vs the placed arcs
+        for pair, i, j in groups:
+            best = np.minimum(pair, others[None, i:j]).max(axis=1)
+            total += np.maximum(-best, 0.0)
         return total
 
     def _repeat_shortfall(self, side: str, throw: int) -> np.ndarray:

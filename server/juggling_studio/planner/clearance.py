@@ -55,12 +55,12 @@ def closest_approach(t0a, t1a, pa, va, t0b, t1b, pb, vb) -> tuple[np.ndarray, np
     return np.where(overlap, d, np.inf), np.where(overlap, t, np.nan)
 
 
-def slack_matrix(t0a: float, t1a: float, pa: np.ndarray, va: np.ndarray, ea: float,
+def slack_matrix(t0a, t1a, pa: np.ndarray, va: np.ndarray, ea: float,
                  t0b: np.ndarray, t1b: np.ndarray, pb: np.ndarray, vb: np.ndarray, eb: np.ndarray,
                  base: float) -> np.ndarray:
     """(m, n): the smallest over the common flight time of distance minus the required clearance
-    base + ea (t - t0a) + eb (t - t0b), of m arcs a (one flight time, (m, 3) points and velocities)
-    against n arcs b (their own times (n,)). ea, eb: how fast each ball may stray from its arc (m/s,
+    base + ea (t - t0a) + eb (t - t0b), of m arcs a ((m, 3) points and velocities; their times one for
+    all or (m,)) against n arcs b (times (n,)). ea, eb: how fast each ball may stray from its arc (m/s,
     the launch errors); inf where the flights do not overlap.
 
     With r(t) = r0 + r1 t (A = |r1|^2, B = r0.r1, C = |r0|^2) and c = ea + eb, f(t) = |r(t)| - c t is
@@ -68,8 +68,10 @@ def slack_matrix(t0a: float, t1a: float, pa: np.ndarray, va: np.ndarray, ea: flo
     along and its minimum is at the end. Written with matrix products: the placement search calls it
     with ~100 x 3000 pairs per throw."""
     g = GRAVITY
-    a0 = pa - va * t0a + 0.5 * g * t0a ** 2          # r(t) = (a0 - b0) + (a1 - b1) t
-    a1 = va - g * t0a
+    t0a = np.broadcast_to(np.asarray(t0a, float), (len(pa),))
+    t1a = np.broadcast_to(np.asarray(t1a, float), (len(pa),))
+    a0 = pa - va * t0a[:, None] + 0.5 * g * t0a[:, None] ** 2          # r(t) = (a0 - b0) + (a1 - b1) t
+    a1 = va - g * t0a[:, None]
     b0 = pb - vb * t0b[:, None] + 0.5 * g * t0b[:, None] ** 2
     b1 = vb - g * t0b[:, None]
     dot = lambda x, y: x @ y.T                            # noqa: E731
@@ -78,13 +80,13 @@ def slack_matrix(t0a: float, t1a: float, pa: np.ndarray, va: np.ndarray, ea: flo
     bb = np.einsum("ij,ij->i", a0, a1)[:, None] + np.einsum("ij,ij->i", b0, b1)[None] - dot(a0, b1) - dot(a1, b0)
     aa = np.maximum(sq(a1)[:, None] + sq(b1)[None] - 2 * dot(a1, b1), 1e-18)
     c = np.broadcast_to(ea + np.asarray(eb, float), (1, len(t0b)))
-    lo, hi = np.maximum(t0a, t0b)[None], np.minimum(t1a, t1b)[None]
+    lo, hi = np.maximum(t0a[:, None], t0b[None]), np.minimum(t1a[:, None], t1b[None])
     with np.errstate(invalid="ignore", divide="ignore"):
         root = np.sqrt(np.maximum(aa * cc - bb * bb, 0.0) / (aa - c * c))
         t = np.where(aa > c * c, (-bb + c * root) / aa, np.inf)
     t = np.clip(t, lo, np.maximum(lo, hi))
     d = np.sqrt(np.maximum(cc + 2 * t * bb + t * t * aa, 0.0))
-    slack = d - (base + ea * (t - t0a) + np.asarray(eb, float)[None] * (t - t0b[None]))
+    slack = d - (base + ea * (t - t0a[:, None]) + np.asarray(eb, float)[None] * (t - t0b[None]))
     return np.where(hi > lo, slack, np.inf)
 
 
