@@ -75,13 +75,13 @@ def test_the_placer_is_a_function_of_the_throws_and_its_state() -> None:
 
 
 def test_placed_throws_keep_the_arms_plane_and_reach() -> None:
-    """No candidate moves a point behind the switch points' plane (the arms are there) and every placed
-    velocity is eq. (1) between its two points."""
+    """Every placed arc stays in the switch points' plane (moved back they met the arms, docs/planner.md)
+    and every placed velocity is eq. (1) between its two points."""
     placer = ThrowPlacer()
     for k, a in enumerate([4, 2, 3] * 6):
         pl = placer.place(k, a)
         nominal_x = placer.cands.points["right"][0][0]
-        assert pl.takeoff[0] == pytest.approx(nominal_x) and pl.touchdown[0] >= nominal_x - 1e-12
+        assert pl.takeoff[0] == pytest.approx(nominal_x) and pl.touchdown[0] == pytest.approx(nominal_x)
         arc = placer.arc(k)
         assert np.allclose(arc.at(arc.t1), pl.touchdown, atol=1e-9)
 

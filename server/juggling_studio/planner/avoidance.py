@@ -3,17 +3,18 @@ optimizer runs so that every pair of balls in flight keeps CLEARANCE between the
 
 Why a choice and not rows of the NLP: a throw's arc is fixed by its takeoff point and velocity, which the
 cycle's rows (3)-(4) pin; what a hand can still choose is which point and, through the touchdown point it
-aims at, which velocity (eq. 1). With all switch points on one lateral line every arc lies in the vertical
-plane x = 0.8 m and crossing arcs meet (docs/robot.md: 32 of 95 Table I patterns pass closer than one ball
-diameter). Moving the points turns arcs out of that plane (touchdown forward) or moves them within it
-(takeoff up / down, either point in / out), which shifts when a ball passes where another one is.
+aims at, which velocity (eq. 1). All switch points lie on one lateral line, so every arc lies in the
+vertical plane x = 0.8 m and crossing arcs meet (docs/robot.md: 32 of 95 Table I patterns pass closer than
+one ball diameter). Moving a takeoff point up or down, or either point in or out, changes where and when
+a ball passes the places where others are.
 
-The candidates (`Candidates`: a grid of offsets, TAKEOFF_OFFSETS and TOUCHDOWN_OFFSETS) move nothing back
-(-x) and no takeoff forward: the arms reach down to their hands from behind and above (elbow up), and in
-the sim an arc moved 0.1 m back met the forearm of the hand it passed over, and a hand moved 0.1 m
-forward put its forearm under the balls passing over it (both hit). A candidate is kept if the hand
-reaches the takeoff point with its funnel axis within AXIS_LIMIT_DEG of the velocity (IK; the planner's
-row allows 15 deg) and the catching hand reaches the touchdown point inside its joint ranges.
+The candidates (`Candidates`: a grid of offsets, TAKEOFF_OFFSETS and TOUCHDOWN_OFFSETS) keep every arc in
+that plane. Tried in the sim and dropped (docs/planner.md): arcs moved back met the forearm of the hand
+they passed over (the arms reach down to their hands from behind and above); a hand moved forward put its
+own forearm under balls passing over it; catches moved forward (0.85 m) made 6s of 663, 633 and 936 land
+ever farther out until a catch could not be planned. A candidate is kept if the hand reaches the takeoff
+point with its funnel axis within AXIS_LIMIT_DEG of the velocity (IK; the planner's row allows 15 deg)
+and the catching hand reaches the touchdown point inside its joint ranges.
 
 The choice (`ThrowPlacer.place`), made when a throw is committed (two beats ahead), from the planned arcs
 of every throw placed so far, each pair checked exactly over its common flight time (`clearance.py`):
@@ -50,11 +51,9 @@ from juggling_studio.siteswap.timing import GRAVITY, Timing, hand_of_beat
 
 CLEARANCE = BALL_DIAMETER + 0.025   # m between centres at the takeoff: a diameter and 25 mm
 # Offsets (m) of the candidates from the nominal points along x (forward), y (outward, away from the other
-# hand) and z (up). An arc's x is linear in time between its two points: with both x offsets >= 0 it never
-# passes behind the plane of the switch points, where the arms are (module docstring).
+# hand) and z (up). None along x: every arc stays in the plane of the switch points (module docstring).
 TAKEOFF_OFFSETS = ((0.0,), (-0.05, 0.0, 0.05), (-0.1, -0.05, 0.0, 0.05))
-TOUCHDOWN_OFFSETS = ((0.0, 0.05), (-0.1, -0.05, 0.0, 0.05, 0.1), (0.0,))   # x: catches at 0.9 m (the elbow
-                                                                          # nearly straight) failed to plan
+TOUCHDOWN_OFFSETS = ((0.0,), (-0.1, -0.05, 0.0, 0.05, 0.1), (0.0,))
 AXIS_LIMIT_DEG = 8.0   # takeoff: funnel axis within this of the velocity (IK), half the planner's 15 deg
 AXIS_WEIGHT = 0.005    # m of move per degree of axis error, in the ranking
 # The ranking's cost: the move from the placement this hand gave its last throw of the same height, plus
