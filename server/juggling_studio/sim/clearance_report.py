@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from juggling_studio.planner.avoidance import CLEARANCE, ThrowPlacer
-from juggling_studio.planner.clearance import BALL_DIAMETER, Arc, closest_matrix
+from juggling_studio.planner.clearance import BALL_DIAMETER, Arc, arc_pair, closest_matrix
+from juggling_studio.planner.timing import BEAT
 from juggling_studio.sim.runs import RunConfig, check_config, make_stream_factory
 from juggling_studio.sim.start import virtual_past
 from juggling_studio.siteswap.timing import hand_of_beat
@@ -76,22 +77,14 @@ def pair_approaches(arcs: dict[int, Arc], first: int, last: int) -> list[PairApp
         for b, arc, dist in zip(others, B, d):
             if not np.isfinite(dist):
                 continue
-            t = _closest_time(A, arc)
+            t = arc_pair(A, arc)[1]
             mid = 0.5 * (A.at(t) + arc.at(t))
             out.append(PairApproach(a, _height(A), b, _height(arc), float(dist), t, tuple(float(c) for c in mid)))
     return sorted(out, key=lambda p: p.distance)
 
 
-def _closest_time(a: Arc, b: Arc) -> float:
-    from juggling_studio.planner.clearance import arc_pair
-
-    return arc_pair(a, b)[1]
-
-
 def _height(arc: Arc) -> int:
     """The siteswap height of an arc from its flight time ((a - 1) beats at r = 0.5)."""
-    from juggling_studio.planner.timing import BEAT
-
     return int(round((arc.t1 - arc.t0) / BEAT + 1))
 
 
