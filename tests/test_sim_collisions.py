@@ -121,3 +121,23 @@ def test_without_the_avoidance_nothing_is_placed() -> None:
     j = Juggler(preset="full")
     j.start("423")
     assert j.placer is None and j._takeoff_arc(2) is None
+
+
+def test_an_avoided_run_stopped_and_resumed_ends_like_the_straight_run(tmp_path, monkeypatch) -> None:
+    """Checkpoints carry the placer: a 4-ball walk with contacts on and the avoidance, stopped at catch 12
+    and resumed, places, plans and ends exactly as the run made straight through."""
+    from juggling_studio.evaluation.executors import prepare_planners
+    from juggling_studio.sim.runs import resume_run
+
+    monkeypatch.setenv("JUGGLING_STUDIO_HOME", str(tmp_path))
+    prepare_planners(["full+avoid"])   # complete warm-start libraries: both runs start from the same ones
+    config = RunConfig(kind="walk", balls=4, max_height=7, catches=24, seed=2, preset="full+avoid",
+                       ball_collisions=True)
+    straight = execute_run(config, write=False)
+    seen = {"n": 0}
+    first = execute_run(config, write=False, run_id="avoid-a", checkpoint_every=10,
+                        progress=lambda done, total: seen.__setitem__("n", done), should_stop=lambda: seen["n"] >= 12)
+    assert first.stopped and 12 <= first.catches < straight.catches
+    resumed = resume_run("avoid-a", write=False)
+    assert resumed.extra["final_state_sha256"] == straight.extra["final_state_sha256"]
+    assert resumed.deterministic_part() == straight.deterministic_part()
