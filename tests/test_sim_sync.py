@@ -141,6 +141,8 @@ def test_rest_runs_a_sync_pattern_and_a_sync_walk(libraries, start_studio) -> No
         {"kind": "walk", "balls": 4, "max_height": 8, "sync": True, "catches": 10, "seed": 1})]
     bad = studio.post("/api/runs", json={"kind": "sequence", "patterns": ["(4,4)", "4"], "catches": 10})
     assert bad.status_code == 422 and "share a notation" in bad.json()["detail"]
+    avoid = studio.post("/api/runs", json={"kind": "pattern", "patterns": ["(4,4)"], "preset": "full+avoid"})
+    assert avoid.status_code == 422 and "vanilla patterns only" in avoid.json()["detail"]
     deadline, runs = time.monotonic() + 300, {}
     while time.monotonic() < deadline:
         runs = {i: studio.get(f"/api/runs/{i}").json() for i in ids}

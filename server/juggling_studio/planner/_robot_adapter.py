@@ -61,9 +61,12 @@ def _hand_model(side: str, points) -> HandModel:
                 else np.array([0, 0, 1.0]))
         return sw.solve_ik(hk, td_point(side, a), axis).q
 
+    def pose_at(point: np.ndarray, axis: np.ndarray, seed: np.ndarray) -> np.ndarray:
+        return sw.solve_ik(hk, point, axis, seeds=[seed]).q
+
     return HandModel(side, kin, hk.q_min.copy(), hk.q_max.copy(), td[side], to[side],
                      lambda a: v_to[a].copy(), _PerThrow(touchdown_pose), _PerThrow(takeoff_pose),
-                     lambda a: to_point(side, a), lambda a: td_point(side, a))
+                     lambda a: to_point(side, a), lambda a: td_point(side, a), pose_at)
 
 
 class _PerThrow(dict):

@@ -388,6 +388,14 @@ PRESETS: dict[str, frozenset[str]] = {
 OPTIONAL_NAMES = frozenset({"motor-torque", "motor-speed"})
 PRESETS["full+limits"] = _ALL | OPTIONAL_NAMES
 _ALL = _ALL | OPTIONAL_NAMES
+# Choices made before the optimizer, by name: no rows, they set the targets of rows that exist.
+# "ball-clearance": each throw's takeoff and touchdown points are placed so that balls in flight keep a
+# ball diameter and a margin apart (planner/avoidance.py; the sim places the throws, the cycle's rows
+# (3)-(4) then pin the placed point and velocity).
+CHOICE_NAMES = frozenset({"ball-clearance"})
+PRESETS["full+avoid"] = PRESETS["full"] | CHOICE_NAMES
+PRESETS["full+limits+avoid"] = PRESETS["full+limits"] | CHOICE_NAMES
+_ALL = _ALL | CHOICE_NAMES
 # ---- end issue 12
 
 
@@ -399,3 +407,9 @@ def constraint_names(preset: str = "full", disabled: frozenset[str] | set[str] =
     if unknown:
         raise ValueError(f"unknown constraint name(s) {sorted(unknown)}: use names from {sorted(_ALL)}")
     return PRESETS[preset] - frozenset(disabled)
+
+
+def places_throws(preset: str, disabled: frozenset[str] = frozenset()) -> bool:
+    """Whether `preset` asks for ball-ball avoidance (the "ball-clearance" choice, planner/avoidance.py):
+    the juggler then places every throw before it plans."""
+    return preset in PRESETS and bool(constraint_names(preset, disabled) & CHOICE_NAMES)

@@ -29,6 +29,8 @@ class HandModel:
     # evens of sync patterns fly in front of or behind the switch points (robot/switches.py); None: never
     takeoff_point: Callable[[RobotThrow], np.ndarray] | None = None
     touchdown_point: Callable[[RobotThrow], np.ndarray] | None = None
+    # IK for a throw placed elsewhere (planner/avoidance.py): (point, funnel axis, seed posture) -> q
+    pose_at: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray] | None = None
 
     def takeoff_of(self, throw: RobotThrow) -> np.ndarray:
         """The takeoff point of `throw` (the throw-position row's target)."""

@@ -31,6 +31,7 @@ from typing import Any
 
 from juggling_studio.paths import results_dir
 from juggling_studio.planner import PRESETS
+from juggling_studio.planner.constraints import places_throws
 from juggling_studio.siteswap.errors import SiteswapError, quote_input
 from juggling_studio.siteswap.notation import Siteswap
 from juggling_studio.siteswap.sync.notation import is_sync_text
@@ -235,6 +236,9 @@ def check_config(config: RunConfig, scene_balls: int | None = None) -> list[Site
     if config.sync and config.kind != "walk" and not all(is_sync_text(p) for p in config.patterns):
         raise RunConfigError("sync takes sync patterns, written with both hands' throws in brackets, e.g. (4,4) "
                              "or (6x,4)*; drop sync for vanilla patterns")
+    if config.is_sync and places_throws(config.preset):
+        raise RunConfigError(f"preset {config.preset!r} places throws for ball-ball avoidance, which is made for vanilla "
+                             "patterns only: juggle sync patterns with a preset without '+avoid', e.g. 'full'")
     if config.kind == "walk":
         if config.patterns and config.patterns != ("3",) and config.balls is None:
             raise RunConfigError("a walk takes --balls, not patterns")
@@ -319,7 +323,7 @@ def check_world(config: RunConfig) -> None:
                              f"(the plan must act before its catch) or 'measured', got {lat!r}")
     if not isinstance(config.torque_limits, bool):
         raise RunConfigError(f"torque limits must be true or false, got {config.torque_limits!r}")
-    if config.torque_limits and config.preset not in ("full", "full+limits"):
+    if config.torque_limits and config.preset not in ("full", "full+limits", "full+avoid", "full+limits+avoid"):
         raise RunConfigError(f"torque limits need the full+limits planner, which extends the full preset, not "
                              f"{config.preset!r}: use --preset full (or drop --torque-limits)")
 
