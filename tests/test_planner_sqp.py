@@ -12,6 +12,7 @@ import pytest
 import juggling_studio.planner.compile as compile_mod
 from juggling_studio.planner import CycleRequest
 from juggling_studio.planner.hand import from_robot
+from juggling_studio.planner.constraints import constraint_names
 from juggling_studio.planner.problem import N_DYN, NZ
 from juggling_studio.planner.scenarios import ball_arcs, scenarios
 from juggling_studio.planner.solver import Planner, default_planner
@@ -61,6 +62,35 @@ def test_sqp_finds_ipopts_optimum_from_a_moved_start(planner, hands, key) -> Non
     assert ref.success and ref.status != "SQP_Converged"
     assert fast.cost == pytest.approx(ref.cost, rel=1e-5)
     assert np.max(np.abs(fast.qdd - ref.qdd)) < 1e-3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("pred", [(8, 8, 2), (7, 7, 2)])
+def test_sqp_continuation_reaches_a_far_start(planner, hands, pred) -> None:
+    """A 2-then-7 from where a high cycle ending in a 2 leaves the arm: one SQP from the library solution
+    fails (its first QP is infeasible), the SQP walked over in stages converges, to IPOPT's optimum."""
+    key = (2, 2, 7)
+    for k in (pred, key):
+        if (*k, "full", ()) not in planner.library:
+            planner.plan(_request(planner, hands, k), warm="lq")
+    z = planner.library[(*pred, "full", ())].w[-12:]
+    req = _request(planner, hands, key, (z[:4], z[4:8], z[8:]))
+    ctx, p, _ = planner.context(req)
+    bounds = planner.problem.bounds(ctx, constraint_names("full"))
+    lib = planner.library[(*key, "full", ())]
+    assert planner._try_sqp(planner._sqp, p, bounds, lib)[0] is None
+    planner.recent.clear()
+    fast = planner.plan(req)
+    assert fast.success and fast.status == "SQP_Converged" and fast.warm_start == "continuation", fast.status
+    saved = planner._sqp.solve
+    try:
+        planner._sqp.solve = lambda *a, **k: None    # IPOPT alone
+        planner.recent.clear()
+        ref = planner.plan(req)
+    finally:
+        planner._sqp.solve = saved
+    assert ref.success and ref.status != "SQP_Converged"
+    assert fast.cost == pytest.approx(ref.cost, rel=1e-5)
 
 
 @pytest.mark.slow

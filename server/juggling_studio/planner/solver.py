@@ -38,6 +38,7 @@ from juggling_studio.robot.switches import crossing_geometry_key
 from juggling_studio.siteswap.throws import is_crossing_even, parse_robot_throw, throw_crosses, throw_height
 
 VALID_THROWS = ALL_THROWS   # 0, 2..9 and the crossing evens "2x".."8x" of sync patterns
+SQP_STAGES = 3              # SQPs of the start-state continuation that comes before any IPOPT fallback
 CONTINUATION_STEPS = 4      # solves of the start-state continuation fallback (3 intermediate + final)
 TOL = 1e-6                  # largest constraint violation of a successful plan (m, m/s, rad, ...)
 # The approach check: the incoming ball's depth above the seat and the closing speed, sampled every
@@ -265,7 +266,7 @@ class Planner:
         # else cold from the LQ guess (where the library's start state is far from this one, cold IPOPT
         # beat warm IPOPT from the library: walk requests, 24 against 78 ms CPU median, the same optima)
         tries = [("previous-sqp", recent)] if recent is not None else []
-        tries += [("library-sqp", start)] if start is not None else []
+        tries += [("library-sqp", start), ("continuation-sqp", start)] if start is not None else []
         tries += [("previous", recent)] if recent is not None else []
         if start is not None:
             tries += [("lq", None), ("library", start), ("continuation", start)]
@@ -304,7 +305,8 @@ class Planner:
                 continue
             if sol is not None and sqp_only:
                 attempts += 1
-                fast = self._try_sqp(sqp, p, (lbg, ubg, lbx, ubx), sol)
+                stages = SQP_STAGES if how == "continuation" else 1
+                fast = self._try_sqp(sqp, p, (lbg, ubg, lbx, ubx), sol, stages)
                 total_ms, cpu_ms = total_ms + fast[1], cpu_ms + fast[2]
                 if fast[0] is not None:
                     out, stats, w, evaluated, viol = fast[0]
@@ -354,13 +356,22 @@ class Planner:
             return None
         return min(sols, key=lambda s: float(np.sum(((s.z0 - z0) * Z0_SCALE) ** 2)))
 
-    def _try_sqp(self, sqp: Sqp, p, bounds, sol: _Solution) -> tuple:
+    def _try_sqp(self, sqp: Sqp, p, bounds, sol: _Solution, stages: int = 1) -> tuple:
         """The SQP from a stored solution: ((out, stats, w, evaluated, violation) or None, wall ms, CPU ms).
         None when it does not converge or its result breaks a row by more than TOL: IPOPT then
-        starts from the same solution."""
+        starts from the same solution. With `stages` > 1 the start state is walked over from the
+        stored one in equal steps, each SQP from the one before: a start far from the stored one
+        (the first step of one SQP ~100 rad/s^2, its linearised rows infeasible) then costs a few
+        SQPs of a few ms, where IPOPT took 40-250 ms."""
         t0, c0 = time.perf_counter(), time.process_time()
-        args = self._warm_args(sol, p)
-        res = sqp.solve(p, bounds, args["x0"], sol.lam_g, sol.lam_x)
+        res = None
+        for i in range(1, stages + 1):
+            p_i = p if i == stages else np.concatenate([sol.z0 + (p[:NZ] - sol.z0) / (stages - i + 1), p[NZ:]])
+            args = self._warm_args(sol, p_i)
+            res = sqp.solve(p_i, bounds, args["x0"], sol.lam_g, sol.lam_x)
+            if res is None:
+                break
+            sol = _Solution(res.w, res.lam_g, res.lam_x, p_i[:NZ].copy())
         found = None
         if res is not None:
             evaluated = [np.asarray(v) for v in self.problem.evaluate(res.w, p)]

@@ -33,7 +33,12 @@ from juggling_studio.planner.timing import N_STEPS
 MAX_ITER = 10
 MAX_ITER_CONVERGING = 24    # iterations allowed while the steps still shrink (contracting, not wandering)
 CONTRACTING = 0.7           # each of the last steps at most this fraction of the one before
-STEP_TOL = 1e-5             # rad/s^2: largest change of a knot acceleration at convergence
+STEP_TOL = 1e-5             # largest change of a knot acceleration at convergence, relative to the largest
+                            # one (at least 1 rad/s^2): a degenerate active set can make the steps cycle at
+                            # ~2e-4 rad/s^2 on accelerations of ~50, where an absolute 1e-5 never ends
+STALL_TOL = 1e-3            # rad/s^2: two steps in a row below this end a run that cycles between two
+                            # active sets (a degenerate row: the expected set never settles), where its
+                            # linearised rows hold
 LIN_TOL = 1e-7              # largest violation of the rows at convergence (the caller checks 1e-6)
 DUAL_TOL = 1e-7             # stationarity, relative to the largest gradient component
 COMPL_TOL = 1e-7            # |multiplier| x slack
@@ -197,7 +202,9 @@ class Sqp:
             consistent = bool(np.all((eq | (np.abs(lam_q) > ACTIVE))[expect]))
             lin_viol = max(0.0, float(np.max(lo)), float(-np.min(hi)))
             self.trace.append((float(np.max(np.abs(d))), lin_viol, rho0))
-            if np.max(np.abs(d)) < STEP_TOL and lin_viol < LIN_TOL and consistent:
+            small = np.max(np.abs(d)) < STEP_TOL * max(1.0, float(np.max(np.abs(u))))
+            stalled = len(self.trace) >= 2 and max(t[0] for t in self.trace[-2:]) < STALL_TOL
+            if lin_viol < LIN_TOL and ((small and consistent) or stalled):
                 return self._result(u, p, lam_t, lam_q[nr:], yrows, it + 1)
         self.why = f"no convergence in {len(self.trace)} iterations"
         return None
