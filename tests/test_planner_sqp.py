@@ -37,6 +37,17 @@ def _request(planner: Planner, hands, key, start=None) -> CycleRequest:
     return CycleRequest("right", q0, qd0, qdd0, sc.prev, sc.next, inc, others, incoming_throw=sc.incoming or None)
 
 
+def _ipopt_alone(planner: Planner, req: CycleRequest):
+    """The plan IPOPT makes of `req` with the SQP switched off (from the same warm starts)."""
+    saved = planner._sqp.solve
+    try:
+        planner._sqp.solve = lambda *a, **k: None
+        planner.recent.clear()
+        return planner.plan(req)
+    finally:
+        planner._sqp.solve = saved
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("key", TRIPLES)
 def test_sqp_finds_ipopts_optimum_from_a_moved_start(planner, hands, key) -> None:
@@ -52,13 +63,7 @@ def test_sqp_finds_ipopts_optimum_from_a_moved_start(planner, hands, key) -> Non
     fast = planner.plan(req)
     assert fast.success and fast.max_violation <= 1e-6
     assert fast.status == "SQP_Converged", (key, fast.status, fast.attempts)
-    saved = planner._sqp.solve
-    try:
-        planner._sqp.solve = lambda *a, **k: None    # IPOPT alone, from the same warm start
-        planner.recent.clear()
-        ref = planner.plan(req)
-    finally:
-        planner._sqp.solve = saved
+    ref = _ipopt_alone(planner, req)
     assert ref.success and ref.status != "SQP_Converged"
     assert fast.cost == pytest.approx(ref.cost, rel=1e-5)
     assert np.max(np.abs(fast.qdd - ref.qdd)) < 1e-3
@@ -82,13 +87,7 @@ def test_sqp_continuation_reaches_a_far_start(planner, hands, pred) -> None:
     planner.recent.clear()
     fast = planner.plan(req)
     assert fast.success and fast.status == "SQP_Converged" and fast.warm_start == "continuation", fast.status
-    saved = planner._sqp.solve
-    try:
-        planner._sqp.solve = lambda *a, **k: None    # IPOPT alone
-        planner.recent.clear()
-        ref = planner.plan(req)
-    finally:
-        planner._sqp.solve = saved
+    ref = _ipopt_alone(planner, req)
     assert ref.success and ref.status != "SQP_Converged"
     assert fast.cost == pytest.approx(ref.cost, rel=1e-5)
 
