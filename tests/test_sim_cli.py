@@ -76,6 +76,9 @@ def test_run_json_reports_the_contract_fields(tmp_path) -> None:
         assert key in result
     assert result["catches"] == 8 and result["drops"] == 0 and result["drop_events"] == [] and result["seed"] == 2
     assert "catch" in out.stderr  # the tqdm bar went to stderr
+    paths = result["planning_ms"]["paths"]   # every plan counted by the way it was found, e.g. "previous:sqp"
+    assert sum(paths.values()) == result["planning_ms"]["count"] > 0
+    assert all(k.split(":")[1] in ("sqp", "ipopt", "failed") for k in paths), paths
     saved = json.loads((tmp_path / "results" / result["file"]).read_text())  # file: a name in the results folder
     assert saved["catches"] == 8
 

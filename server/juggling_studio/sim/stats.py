@@ -63,6 +63,13 @@ class RunStats:
     approach: Counter = field(default_factory=Counter)   # catch plans / ball past the seat / repaired
     touches: Counter = field(default_factory=Counter)    # balls touched by an arm in flight: caught / dropped
     between: Counter = field(default_factory=Counter)    # plans checked / a ball meets the funnel / repaired
+    # how each plan was found: "<warm start>:sqp" or "<warm start>:ipopt" (planner/solver.py's tries):
+    # the counts say where planning time goes whatever the machine's load
+    plan_paths: Counter = field(default_factory=Counter)
+
+    def __setstate__(self, state: dict) -> None:
+        # a checkpoint written before a field was added resumes with that field empty
+        self.__dict__.update({"plan_paths": Counter(), **state})
 
     def touched(self, throw: int, caught: bool) -> None:
         self.touches["caught" if caught else "dropped"] += 1
@@ -71,6 +78,10 @@ class RunStats:
     def plan(self, plan: PlanLike) -> None:
         self.plan_ms.append(float(plan.solve_ms))
         self.plan_failures += 0 if plan.success else 1
+        how = getattr(plan, "warm_start", None)
+        if how is not None:
+            solver = "sqp" if getattr(plan, "status", "") == "SQP_Converged" else "ipopt"
+            self.plan_paths[f"{how}:{solver}" if plan.success else f"{how}:failed"] += 1
         check = getattr(plan, "approach", None)
         if check:
             self.approach["catch_plans"] += 1
@@ -104,7 +115,8 @@ class RunStats:
         return {
             "planning_ms": {"count": len(self.plan_ms), "mean": float(ms.mean()), "median": float(np.median(ms)),
                             "p95": float(np.percentile(ms, 95)), "max": float(ms.max()),
-                            "failures": self.plan_failures},
+                            "failures": self.plan_failures,
+                            "paths": dict(sorted(self.plan_paths.items(), key=lambda kv: -kv[1]))},
             "combos": [{"prev": p, "incoming": i, "next": n, "count": c}
                        for (p, i, n), c in sorted(self.combos.items(), key=lambda kv: triple_order(kv[0]))],
             "touchdown_error_mm": {str(a): v.summary()
