@@ -36,9 +36,11 @@ CONTRACTING = 0.7           # each of the last steps at most this fraction of th
 STEP_TOL = 1e-5             # largest change of a knot acceleration at convergence, relative to the largest
                             # one (at least 1 rad/s^2): a degenerate active set can make the steps cycle at
                             # ~2e-4 rad/s^2 on accelerations of ~50, where an absolute 1e-5 never ends
-STALL_TOL = 1e-3            # rad/s^2: two steps in a row below this end a run that cycles between two
-                            # active sets (a degenerate row: the expected set never settles), where its
-                            # linearised rows hold
+STALL_TOL = 1e-4            # two steps in a row below this, relative to the largest acceleration (at least
+                            # 1 rad/s^2), end a run that cycles between two active sets (a degenerate row:
+                            # the expected set never settles; walks cycled at 1e-4 to 1.3e-2 rad/s^2 on
+                            # accelerations of ~100) where its rows hold within STALL_VIOL
+STALL_VIOL = 5e-7           # the caller's check is 1e-6
 LIN_TOL = 1e-7              # largest violation of the rows at convergence (the caller checks 1e-6)
 DUAL_TOL = 1e-7             # stationarity, relative to the largest gradient component
 COMPL_TOL = 1e-7            # |multiplier| x slack
@@ -202,9 +204,10 @@ class Sqp:
             consistent = bool(np.all((eq | (np.abs(lam_q) > ACTIVE))[expect]))
             lin_viol = max(0.0, float(np.max(lo)), float(-np.min(hi)))
             self.trace.append((float(np.max(np.abs(d))), lin_viol, rho0))
-            small = np.max(np.abs(d)) < STEP_TOL * max(1.0, float(np.max(np.abs(u))))
-            stalled = len(self.trace) >= 2 and max(t[0] for t in self.trace[-2:]) < STALL_TOL
-            if lin_viol < LIN_TOL and ((small and consistent) or stalled):
+            scale = max(1.0, float(np.max(np.abs(u))))
+            small = np.max(np.abs(d)) < STEP_TOL * scale
+            stalled = len(self.trace) >= 2 and max(t[0] for t in self.trace[-2:]) < STALL_TOL * scale
+            if (small and consistent and lin_viol < LIN_TOL) or (stalled and lin_viol < STALL_VIOL):
                 return self._result(u, p, lam_t, lam_q[nr:], yrows, it + 1)
         self.why = f"no convergence in {len(self.trace)} iterations"
         return None
