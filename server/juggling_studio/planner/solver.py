@@ -35,9 +35,9 @@ from juggling_studio.planner.timing import (
 )
 from juggling_studio.paths import cache_dir
 from juggling_studio.robot.switches import crossing_geometry_key
-from juggling_studio.siteswap.throws import is_crossing_even, parse_robot_throw, throw_crosses, throw_height
+from juggling_studio.siteswap.throws import parse_robot_throw, throw_crosses, throw_height
 
-VALID_THROWS = ALL_THROWS   # 0, 2..9 and the crossing evens "2x".."8x" of sync patterns
+VALID_THROWS = ALL_THROWS   # 0, 2..9, the crossing evens "2x".."8x" of sync patterns, the straight odds "5s"
 SQP_STAGES = 3              # SQPs of the start-state continuation that comes before any IPOPT fallback
 CONTINUATION_STEPS = 4      # solves of the start-state continuation fallback (3 intermediate + final)
 TOL = 1e-6                  # largest constraint violation of a successful plan (m, m/s, rad, ...)
@@ -562,8 +562,8 @@ class Planner:
 
 
 def _is_sync_key(key: tuple) -> bool:
-    """A library key whose triple has a crossing even (only sync patterns throw them)."""
-    return any(is_crossing_even(t) for t in key[:3])
+    """A library key whose triple has a throw outside vanilla (a crossing even, a straight odd)."""
+    return any(isinstance(t, str) for t in key[:3])   # crossing evens, and a notation switch's straight odds
 
 
 def _triple_distance(a: tuple, b: tuple) -> int:

@@ -6,11 +6,12 @@ from __future__ import annotations
 import numpy as np
 
 from juggling_studio.siteswap.combinations import VANILLA_ROBOT_THROWS
-from juggling_studio.siteswap.throws import CROSSING_EVENS
+from juggling_studio.siteswap.throws import CROSSING_EVENS, STRAIGHT_ODDS
 from juggling_studio.siteswap.timing import GRAVITY, Timing
 
 THROW_HEIGHTS = tuple(sorted(VANILLA_ROBOT_THROWS))   # 0, 2..9: what a planned vanilla cycle can end with
-ALL_THROWS = THROW_HEIGHTS + CROSSING_EVENS           # and the crossing evens of sync patterns ("4x")
+ALL_THROWS = THROW_HEIGHTS + CROSSING_EVENS + STRAIGHT_ODDS   # and sync patterns' crossing evens ("4x"), the
+# straight odds of a switch between the notations ("5s", sim/between.py)
 _TIMING = Timing()
 T_CYCLE = _TIMING.t_cycle    # one hand cycle: takeoff to takeoff (0.48 s)
 BEAT = _TIMING.beat

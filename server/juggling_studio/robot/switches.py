@@ -33,12 +33,12 @@ from juggling_studio.robot.kinematics import HandKinematics, hand_kinematics
 from juggling_studio.robot.model import check_side, load_mujoco
 from juggling_studio.siteswap.combinations import VANILLA_ROBOT_THROWS
 from juggling_studio.siteswap.throws import (
-    CROSSING_EVENS, RobotThrow, is_crossing_even, throw_crosses, throw_height,
+    CROSSING_EVENS, STRAIGHT_ODDS, RobotThrow, is_crossing_even, throw_crosses, throw_height,
 )
 from juggling_studio.siteswap.timing import GRAVITY, Timing
 
 ROBOT_THROWS = tuple(sorted(VANILLA_ROBOT_THROWS - {0}))  # vanilla throws with a flight: 2..9, from the siteswap core
-FLYING_THROWS = ROBOT_THROWS + CROSSING_EVENS              # and the sync patterns' crossing evens
+FLYING_THROWS = ROBOT_THROWS + CROSSING_EVENS + STRAIGHT_ODDS   # sync's crossing evens, a notation switch's "5s"
 AXIS_TOLERANCE_DEG = 15.0   # funnel axis within this of the takeoff velocity (facts.md pitfalls)
 CROSSING_LIFT = 0.075      # m: a crossing even's release above (left hand) or below (right) the takeoff point
 # Where a crossing even leaves and arrives relative to the switch points, by its thrower (see the docstring)

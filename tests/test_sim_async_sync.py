@@ -1,0 +1,135 @@
+"""Between the two worlds (issue 13 item 3): the slots, the held ball and the switch throws of a run that goes
+back and forth between a vanilla and a sync pattern (sim/between.py, sim/timeline.py's BetweenTimeline), and
+the planner's cycles next to a switch (0.48 s ones, with the switch's throws)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from juggling_studio.siteswap.errors import SiteswapError
+from juggling_studio.siteswap.throws import (
+    is_crossing_even, is_straight_odd, parse_robot_throw, throw_code, throw_crosses, throw_from_code, throw_height,
+)
+from juggling_studio.siteswap.timing import Timing, hand_of_beat
+from juggling_studio.sim.between import BetweenThrowStream, check_between, sync_to_vanilla, vanilla_to_sync
+from juggling_studio.sim.timeline import BetweenTimeline, SyncTimeline, VanillaTimeline
+
+TIMING = Timing()
+SPB = 240
+
+
+def test_straight_odds_are_throws_that_return() -> None:
+    assert throw_height("5s") == 5 and not throw_crosses("5s") and is_straight_odd("5s")
+    assert not is_crossing_even("5s") and is_crossing_even("4x") and throw_crosses("4x") and throw_crosses(5)
+    for t in (0, 4, 5, "4x", "5s", "3s", "8x"):
+        assert throw_from_code(throw_code(t)) == t
+        assert parse_robot_throw(str(t)) == t
+    with pytest.raises(ValueError, match="straight odd"):
+        throw_height("4s")
+
+
+@pytest.mark.parametrize("sync_first", [False, True])
+def test_between_timeline_without_switches_is_the_plain_one(sync_first: bool) -> None:
+    plain = (SyncTimeline if sync_first else VanillaTimeline)(TIMING, SPB)
+    mixed = BetweenTimeline(TIMING, SPB, sync_first, [])
+    throws = [2, 3, 4, 5, 6, 7, 8, 9] if not sync_first else [2, 4, 6, 8, "2x", "4x", "6x", "8x"]
+    for slot in range(-6, 40):
+        assert mixed.time(slot) == plain.time(slot) and mixed.step(slot) == plain.step(slot)
+        assert mixed.first_slot(slot) == plain.first_slot(slot)
+        if plain.first_slot(slot) == slot:   # an instant is asked for by its first slot
+            assert mixed.slots_at(slot) == plain.slots_at(slot)
+        assert mixed.launch_slots(slot) == plain.launch_slots(slot)
+        assert not mixed.is_hole(slot) and mixed.next_takeoff(slot) == slot + 2
+        for a in throws:
+            assert mixed.lands(slot, a) == plain.lands(slot, a)
+
+
+def _dry_run(patterns: list[str], slots: int) -> dict:
+    """Hand the stream's throws out slot by slot as the juggler does, with its bookkeeping (due balls by
+    slot, landings asked of the timeline), and return what each hand did."""
+    stream = BetweenThrowStream(patterns, 8)
+    tl = BetweenTimeline(TIMING, SPB, stream.sync, stream.switches)
+    due = {j: j for j in range(stream.balls)}
+    thrown: dict[int, tuple[int, object]] = {}   # ball -> (slot, throw) of its current flight
+    takeoffs: dict[str, list[float]] = {"left": [], "right": []}
+    catches = []   # (hand, touchdown time, this takeoff time)
+    for slot in range(slots):
+        throw = stream.next_throw()
+        if tl.is_hole(slot):
+            assert throw == 0 and slot not in due, (slot, throw)
+            continue
+        hand, now = hand_of_beat(slot), tl.time(slot)
+        takeoffs[hand].append(now)
+        ball = due.pop(slot, None)
+        assert (ball is None) == (throw == 0), (slot, throw, ball)
+        if ball is None:
+            continue
+        if ball in thrown:
+            t_slot, t_throw = thrown[ball]
+            catches.append((hand, tl.touchdown_time(t_slot, slot, t_throw), now))
+        lands = tl.lands(slot, throw)
+        assert lands not in due and lands > slot
+        due[lands] = ball
+        thrown[ball] = (slot, throw)
+    return {"stream": stream, "timeline": tl, "takeoffs": takeoffs, "catches": catches}
+
+
+CASES = [["4", "(4,4)"], ["(4,4)", "4"], ["3", "(4,2x)*"], ["423", "(4,2)"], ["53", "(6x,2x)"],
+         ["(4,2x)*", "522"]]
+
+
+@pytest.mark.parametrize("patterns", CASES, ids=" ".join)
+def test_every_switch_holds_one_ball_for_one_longer_cycle(patterns: list[str]) -> None:
+    out = _dry_run(patterns, 240)
+    switches = [s for s in out["stream"].switches if s + 4 < 240]   # (the stream decides some ahead)
+    assert len(switches) >= 8   # 240 slots go back and forth several times
+    cycles = {h: np.round(np.diff(t), 9) for h, t in out["takeoffs"].items()}
+    assert set(cycles["right"]) == {0.48}                      # the right hand keeps its phase
+    assert set(cycles["left"]) <= {0.48, 0.72}
+    long_cycles = int(np.sum(cycles["left"] == 0.72))
+    assert long_cycles == len(switches)   # one per switch
+    for hand, touchdown, takeoff in out["catches"]:
+        before = max(t for t in out["takeoffs"][hand] if t < takeoff)
+        assert touchdown - before == pytest.approx(TIMING.beat)          # every catch 0.24 s into its cycle
+        held = round(takeoff - touchdown, 9)
+        assert held in (TIMING.dwell, 2 * TIMING.dwell)                  # 0.24 s, or held 0.48 s
+        assert (held == 2 * TIMING.dwell) == (round(takeoff - before, 9) == 0.72)
+
+
+def test_four_balls_switch_with_a_five_and_a_straight_five() -> None:
+    """4 -> (4,4): the left hand's last vanilla throw is a 5 and the right's first sync one a 4x (one throw pair
+    into (4,4), as with a straight 5 and a 4, but with throws the robot already makes); back, the left hand's
+    last sync throw is a straight 5 ("5s") into the 4 cascade."""
+    out = _dry_run(["4", "(4,4)"], 60)
+    stream, tl = out["stream"], out["timeline"]
+    forward, back = stream.switches[:2]
+    again = BetweenThrowStream(["4", "(4,4)"], 8)
+    throws = [again.next_throw() for _ in range(back + 4)]
+    assert throws[forward] == 5 and throws[forward + 1] == "4x" and throws[forward + 2] == 0
+    assert tl.is_hole(forward + 2) and tl.next_takeoff(forward) == forward + 4
+    assert tl.time(forward + 4) - tl.time(forward) == pytest.approx(0.72)
+    assert throws[back] == "5s" and throws[back - 1] == 4
+    assert tl.time(back + 2) - tl.time(back) == pytest.approx(0.72)
+    assert set(throws[forward + 3:back - 1]) == {4}   # (4,4) in between
+
+
+def test_switch_options_follow_from_the_states() -> None:
+    # vanilla ground of 4 at left slot 9: the ball due at 11 is held to 12; a 5 or a straight 5 land free
+    opts = dict(vanilla_to_sync(4, 9))
+    assert set(opts) == {5, 7, "5s", "7s"}   # a 9 lands 4 throw pairs on: above the sync graph's height 8
+    # sync states at beat 10 (bit 2j + hand, left 0): a 5 leaves the right hand 3 balls and the left the held
+    # one; a straight 5 two each (right: pairs 0, 1; left: the held ball at pair 1 and the 5 at pair 2)
+    assert opts[5] == 0b101110 and opts["5s"] == 0b011110
+    assert vanilla_to_sync(5, 9) == []   # a fifth ball would reach the left hand at its takeoff
+    # sync ground of 4 at beat 20: the right's 4 and the left's straight 5 give the vanilla ground at 22
+    pairs = {(r, t): m for r, t, m in sync_to_vanilla(0b1111, 20)}
+    assert pairs[(4, "5s")] == 0b1111
+
+
+@pytest.mark.parametrize("patterns, match", [
+    (["5", "(6,4)"], "ground state"), (["330", "(4,0)"], "holds no ball"), (["3", "(4,4)"], "keeps the balls"), (["3", "423"], "a vanilla and a sync"),
+])
+def test_refused_with_the_reason(patterns: list[str], match: str) -> None:
+    with pytest.raises(SiteswapError, match=match):
+        check_between(patterns)
