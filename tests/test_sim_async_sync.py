@@ -133,3 +133,38 @@ def test_switch_options_follow_from_the_states() -> None:
 def test_refused_with_the_reason(patterns: list[str], match: str) -> None:
     with pytest.raises(SiteswapError, match=match):
         check_between(patterns)
+
+
+# ---- the planner's 0.48 s cycles next to a switch (the real compiled solver, from the LQ guess) ------------
+@pytest.fixture(scope="module")
+def planners() -> dict:
+    from juggling_studio.planner import Planner
+
+    out = {side: Planner(side) for side in ("left", "right")}
+    for p in out.values():
+        p.auto_library = False   # a failure must fail here, not build (and save) a library
+    return out
+
+
+@pytest.mark.parametrize("side, prev, thrower, incoming, nxt", [
+    ("left", 4, "left", 4, "5s"),     # (4,4) -> 4: the left hand's last sync cycle ends with the straight 5
+    ("left", 4, "left", "5s", 4),     # ... and its first vanilla cycle after the hold catches it
+    ("right", "4x", "left", 5, 4),    # 4 -> (4,4): the right hand catches the left's last vanilla 5 after its 4x
+])
+def test_cycles_next_to_a_switch_solve(planners: dict, side: str, prev, thrower: str, incoming, nxt) -> None:
+    from juggling_studio.planner import BallArc, CycleRequest
+    from juggling_studio.robot import switches
+
+    planner = planners[side]
+    flight = TIMING.flight_time(throw_height(incoming))
+    arc = BallArc(TIMING.beat - flight, switches.takeoff_pos(thrower, incoming),
+                  switches.takeoff_velocity(thrower, incoming))   # touches down 0.24 s into the cycle
+    q0, qd0, qdd0 = planner.nominal_start(prev)
+    plan = planner.plan(CycleRequest(side=side, q0=q0, qd0=qd0, qdd0=qdd0, prev_throw=prev, next_throw=nxt,
+                                     incoming=arc, incoming_throw=incoming), warm="lq")
+    assert plan.success and plan.max_violation <= 1e-6, (plan.status, plan.max_violation)
+    # it throws nxt: hand at the takeoff point with eq. (1)'s velocity for the catching hand's touchdown point
+    np.testing.assert_allclose(plan.x[-1], switches.takeoff_pos(side, nxt), atol=1e-6)
+    np.testing.assert_allclose(plan.xd[-1], switches.takeoff_velocity(side, nxt), atol=1e-6)
+    # and caught the ball where its arc is at t = 0.24 s
+    np.testing.assert_allclose(plan.x[12], arc.at(TIMING.beat)[0], atol=1e-6)
