@@ -38,7 +38,7 @@ from juggling_studio.robot.switches import crossing_geometry_key
 from juggling_studio.siteswap.throws import parse_robot_throw, throw_crosses, throw_height
 
 VALID_THROWS = ALL_THROWS   # 0, 2..9, the crossing evens "2x".."8x" of sync patterns, the straight odds "5s"
-SQP_STAGES = 3              # SQPs of the start-state continuation that comes before any IPOPT fallback
+SQP_STAGES = 5              # SQPs of the start-state continuation that comes before any IPOPT fallback
 CONTINUATION_STEPS = 4      # solves of the start-state continuation fallback (3 intermediate + final)
 TOL = 1e-6                  # largest constraint violation of a successful plan (m, m/s, rad, ...)
 # The approach check: the incoming ball's depth above the seat and the closing speed, sampled every
@@ -113,6 +113,8 @@ class _Solution:
     lam_g: np.ndarray
     lam_x: np.ndarray
     z0: np.ndarray          # the start state it was solved from
+    ball: np.ndarray | None = None   # the incoming ball's state (b, v) at t = 0 it was solved for (None: none
+                                     # or not known: a library file written before it was stored)
 
 
 class Planner:
@@ -154,6 +156,8 @@ class Planner:
         self._fk_approach = self.hand.kinematics.map(len(APPROACH_TIMES))
         self._library: dict[tuple, _Solution] = {}
         self.recent: dict[tuple, list[_Solution]] = {}   # the newest RECENT_KEPT solutions of each triple
+        self._scenario_balls: dict[tuple, np.ndarray | None] = {}
+        self._is_robot_hand: bool | None = None
         self._library_key = f"{side}_{self.hand.fingerprint()}_{_problem_hash(self.problem)}_{_bounds_hash()}"
         # build the whole library when a cycle fails with no neighbour to seed from (scene hands only).
         # Not under limit constraints: most triples are beyond the motors there (docs/robot.md), so the
@@ -306,6 +310,8 @@ class Planner:
             if sol is not None and sqp_only:
                 attempts += 1
                 stages = SQP_STAGES if how == "continuation" else 1
+                if stages > 1 and sol.ball is None and inc:
+                    sol = replace(sol, ball=self._scenario_ball(key))
                 fast = self._try_sqp(sqp, p, (lbg, ubg, lbx, ubx), sol, stages)
                 total_ms, cpu_ms = total_ms + fast[1], cpu_ms + fast[2]
                 if fast[0] is not None:
@@ -331,7 +337,8 @@ class Planner:
             if ok:
                 break
         if ok:
-            sol = _Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel(), p[:NZ].copy())
+            sol = _Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel(), p[:NZ].copy(),
+                            p[NZ:NZ + 6].copy() if inc else None)
             with self._lock:
                 # the newest solution of a triple is the best warm start for its next occurrence; the
                 # library keeps its first (from the nominal start), so fallbacks do not depend on history
@@ -356,6 +363,31 @@ class Planner:
             return None
         return min(sols, key=lambda s: float(np.sum(((s.z0 - z0) * Z0_SCALE) ** 2)))
 
+    def _scenario_ball(self, key: tuple) -> np.ndarray | None:
+        """The incoming ball (b, v at t = 0) a library entry of a vanilla triple was solved for: its
+        scenario's, all throws ideal (bench.build_library), for entries stored without it. None for a
+        sync triple or a hand that is not the robot's."""
+        if key[:3] not in self._scenario_balls:
+            from juggling_studio.planner.scenarios import ball_arcs, scenarios
+
+            sc = None if _is_sync_key(key) else scenarios().get(key[:3])
+            ball = None
+            if sc is not None and self._robot_hands():
+                other = "left" if self.side == "right" else "right"
+                inc, _ = ball_arcs(sc, {self.side: self.hand, other: _robot_hand(other)}, self.side)
+                ball = None if inc is None else np.concatenate(inc.at(0.0))
+            self._scenario_balls[key[:3]] = ball
+        return self._scenario_balls[key[:3]]
+
+    def _robot_hands(self) -> bool:
+        """Whether this planner's hand is the robot's (then the scenarios' balls are its library's)."""
+        if self._is_robot_hand is None:
+            robot = _robot_hand(self.side)
+            self._is_robot_hand = bool(self.hand.fingerprint() == robot.fingerprint()
+                                       and np.allclose(self.hand.b_takeoff, robot.b_takeoff)
+                                       and np.allclose(self.hand.b_touchdown, robot.b_touchdown))
+        return self._is_robot_hand
+
     def _try_sqp(self, sqp: Sqp, p, bounds, sol: _Solution, stages: int = 1) -> tuple:
         """The SQP from a stored solution: ((out, stats, w, evaluated, violation) or None, wall ms, CPU ms).
         None when it does not converge or its result breaks a row by more than TOL: IPOPT then
@@ -365,13 +397,20 @@ class Planner:
         SQPs of a few ms, where IPOPT took 40-250 ms."""
         t0, c0 = time.perf_counter(), time.process_time()
         res = None
+        # the incoming ball is walked over too when both have one: a 9 launched 0.1 m/s off lands ~16 cm
+        # from where the stored plan caught it (an empty hand's (0, 9, x) from the library diverged)
+        ball = sol.ball if stages > 1 and sol.ball is not None and np.any(p[NZ:NZ + 6]) else None
         for i in range(1, stages + 1):
             p_i = p if i == stages else np.concatenate([sol.z0 + (p[:NZ] - sol.z0) / (stages - i + 1), p[NZ:]])
+            ball_i = p[NZ:NZ + 6].copy() if ball is not None or sol.ball is not None else None
+            if ball is not None and i < stages:
+                ball_i = sol.ball + (p[NZ:NZ + 6] - sol.ball) / (stages - i + 1)
+                p_i[NZ:NZ + 6] = ball_i
             args = self._warm_args(sol, p_i)
             res = sqp.solve(p_i, bounds, args["x0"], sol.lam_g, sol.lam_x)
             if res is None:
                 break
-            sol = _Solution(res.w, res.lam_g, res.lam_x, p_i[:NZ].copy())
+            sol = _Solution(res.w, res.lam_g, res.lam_x, p_i[:NZ].copy(), ball_i)
         found = None
         if res is not None:
             evaluated = [np.asarray(v) for v in self.problem.evaluate(res.w, p)]
@@ -533,8 +572,9 @@ class Planner:
                 for name in data.files:
                     if name.endswith("_w"):
                         base = name[:-2]
-                        entries[_parse_key(base)] = _Solution(data[base + "_w"], data[base + "_g"],
-                                                              data[base + "_x"], data[base + "_z"])
+                        entries[_parse_key(base)] = _Solution(
+                            data[base + "_w"], data[base + "_g"], data[base + "_x"], data[base + "_z"],
+                            data[base + "_b"] if base + "_b" in data.files else None)
             except Exception:  # a corrupt cache is rebuilt, never fatal
                 entries = {}
             self.library.update(entries)
@@ -555,10 +595,17 @@ class Planner:
             base = _key_name(key)
             arrays[base + "_w"], arrays[base + "_g"], arrays[base + "_x"] = sol.w, sol.lam_g, sol.lam_x
             arrays[base + "_z"] = sol.z0
+            if sol.ball is not None:
+                arrays[base + "_b"] = sol.ball
         fd, tmp = tempfile.mkstemp(dir=f.parent, suffix=".npz")
         os.close(fd)
         np.savez(tmp, **arrays)
         os.replace(tmp, f)
+
+
+@functools.lru_cache(maxsize=2)
+def _robot_hand(side: str) -> HandModel:
+    return from_robot(side)
 
 
 def _is_sync_key(key: tuple) -> bool:
