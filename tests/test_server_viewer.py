@@ -110,7 +110,7 @@ def test_ladder_log_marks_catches_and_drops_across_a_restart() -> None:
               E(kind="catch", time=0.0, beat=0, hand="left", ball=2, throw=3, reason=None)])  # a start ball
     view = log.view(0.8, [(4, "right", 3)])
     assert [t["end"] for t in view["throws"]] == ["caught", None]
-    assert view["committed"] == [{"beat": 4, "hand": "right", "throw": 3}]
+    assert view["committed"] == [{"beat": 4, "hand": "right", "throw": 3, "lands": 7, "to": "left"}]
     assert [m["kind"] for m in view["marks"]] == ["catch"]
     log.note([E(kind="drop", time=1.3, beat=5, hand="left", ball=1, throw=4, reason="hit the floor")])
     dropped = log.view(1.3, [])["throws"][1]

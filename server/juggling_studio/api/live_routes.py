@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from fastapi import APIRouter, Depends, HTTPException
+from fastapi import APIRouter, Depends, HTTPException, Query
 from pydantic import BaseModel, ConfigDict, Field
 
 from juggling_studio.api.problems import BAD_INPUT, problem
 from juggling_studio.api.studio import live_view
-from juggling_studio.viewer.graph_view import MAX_HEIGHT, graph_layout
+from juggling_studio.viewer.graph_view import MAX_HEIGHT, graph_layout, sync_graph_layout
 
 router = APIRouter(prefix="/api/live", tags=["live"], responses={
     **BAD_INPUT, 503: problem("the live view is not running (the studio was started with --no-live)")})
@@ -19,9 +19,11 @@ class LiveRequest(BaseModel):
     """Every field is optional; only those given change."""
 
     model_config = ConfigDict(extra="forbid", strict=True)  # "5" or true is not a count: 422, not a guess
-    pattern: str | None = Field(None, max_length=100, description="a siteswap, e.g. 423", examples=["423"])
+    pattern: str | None = Field(None, max_length=100, description="a siteswap, vanilla (423) or sync ((4,4), (6x,4)*); "
+                                "another notation or ball count than the one juggled starts over", examples=["423"])
     state: str | None = Field(
-        None, max_length=40, description="a state of the current graph (0/1, leftmost = now): fly there and loop through it"
+        None, max_length=40, description="a state of the current graph (0/1, leftmost = now; sync: left|right rows, "
+        "e.g. 1100|1100): fly there and loop through it"
     )
     playing: bool | None = None
     speed: float | None = Field(None, description="1 = real time, below 1 = slow motion")
@@ -43,10 +45,17 @@ def post_live(body: LiveRequest, live=Depends(live_view)) -> dict[str, Any]:
 
 
 @router.get("/graph")
-def get_live_graph(live=Depends(live_view)) -> dict[str, Any]:
+def get_live_graph(
+    live=Depends(live_view),
+    sync: bool | None = Query(None, description="the sync graph (throw pairs up to 8) or the vanilla one; default: "
+                              "the notation juggled now"),
+) -> dict[str, Any]:
     """The state graph of the ball count juggled now, laid out for the page (x, y in [0, 1])."""
-    balls = live.snapshot().get("balls") or 3
-    return graph_layout(int(balls), MAX_HEIGHT)
+    status = live.snapshot()
+    balls = int(status.get("balls") or 3)
+    if status.get("sync") if sync is None else sync:
+        return sync_graph_layout(balls)
+    return graph_layout(balls, MAX_HEIGHT)
 
 
 @router.get("/ladder")

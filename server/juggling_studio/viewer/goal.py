@@ -1,6 +1,8 @@
 """What the live juggler is heading for and juggling, in words a juggler reads.
 
-A goal is a pattern (423) or a clicked state ([110001000], then the shortest loop through it: 52).
+A goal is a pattern (423, or sync (6x,4)*) or a clicked state ([110001000], then the shortest loop
+through it: 52; or a sync state [1100|1100]). A sync goal counts its transition in throw pairs, two
+slots of the juggler each (viewer/notations.py says what else differs).
 Once requested, its transition is known as throws: from what was juggled, the transition's throws,
 into the loop ("3 -> 5 2 -> 423"). The transition's throws start at a known beat (the juggler has
 committed two throws ahead), so the beat at which the goal is reached is known too: the page can
@@ -13,9 +15,9 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
-from juggling_studio.siteswap.notation import analyze, throws_to_str
 from juggling_studio.siteswap.states import state_to_str, str_to_state, throw_from
 from juggling_studio.viewer.graph_view import MAX_HEIGHT
+from juggling_studio.viewer.notations import is_sync_goal, loop_text, pattern_states, sync_states_along
 
 
 def loop_states(start: str, throws: list[int] | tuple[int, ...]) -> list[str]:
@@ -32,18 +34,27 @@ def loop_states(start: str, throws: list[int] | tuple[int, ...]) -> list[str]:
 @dataclass
 class Goal:
     kind: str  # "pattern" | "state"
-    value: str  # the pattern as the core writes it, or the state (0/1, MAX_HEIGHT wide)
-    loop: tuple[int, ...] = ()  # the throws juggled once there (a state's: the shortest loop through it)
+    value: str  # the pattern as the core writes it, or the state (0/1, MAX_HEIGHT wide; sync: left|right)
+    loop: tuple = ()  # the throws juggled once there (a state's: the shortest loop through it); sync: pair texts
     came_from: str = ""  # the name of what was juggled when it was requested
-    throws: list[int] = field(default_factory=list)  # the transition's throws
-    first_beat: int | None = None  # the session beat of the transition's first throw
+    throws: list = field(default_factory=list)  # the transition's throws (sync: throw-pair texts)
+    first_beat: int | None = None  # the session slot of the transition's first throw (a beat in vanilla)
     asked: float | None = None  # wall time of the request (monotonic)
     reached_after_s: float | None = None
     reached_beat: int | None = None
 
     @property
+    def sync(self) -> bool:
+        return is_sync_goal(self.value)
+
+    @property
+    def pace(self) -> int:
+        """Juggler slots a transition throw takes: a throw pair is both hands' slots."""
+        return 2 if self.sync else 1
+
+    @property
     def loop_text(self) -> str:
-        return throws_to_str(self.loop) if self.loop else self.value
+        return loop_text(self.loop) if self.loop else self.value
 
     @property
     def name(self) -> str:
@@ -55,8 +66,10 @@ class Goal:
     def states(self) -> list[str]:
         """The loop's states (closed: the first again at the end), as the graph highlights them."""
         if self.kind == "pattern":
-            return analyze(self.value).states(MAX_HEIGHT)
-        return loop_states(self.value, self.loop) if self.loop else [self.value]
+            return pattern_states(self.value)
+        if not self.loop:
+            return [self.value]
+        return sync_states_along(self.value, self.loop) if self.sync else loop_states(self.value, self.loop)
 
     def goal_states(self) -> set[str]:
         return set(self.states()) if self.kind == "pattern" else {self.value}
@@ -64,9 +77,9 @@ class Goal:
     @property
     def end_beat(self) -> int | None:
         """The beat before whose throw the juggler is on the goal's loop."""
-        return None if self.first_beat is None else self.first_beat + len(self.throws)
+        return None if self.first_beat is None else self.first_beat + self.pace * len(self.throws)
 
-    def planned(self, came_from: str, throws: list[int], first_beat: int, asked: float | None) -> None:
+    def planned(self, came_from: str, throws: list, first_beat: int, asked: float | None) -> None:
         self.came_from, self.throws, self.first_beat = came_from, list(throws), first_beat
         self.asked = asked  # None: not asked by a person (a restart resumes the goal)
         self.reached_after_s = self.reached_beat = None
@@ -91,9 +104,10 @@ class Goal:
 
     def status(self, beat: int | None) -> dict[str, Any]:
         reached = self.reached_beat is not None
-        done = 0 if beat is None or self.first_beat is None else max(0, min(len(self.throws), beat - self.first_beat))
+        done = 0 if beat is None or self.first_beat is None else \
+            max(0, min(len(self.throws), (beat - self.first_beat) // self.pace))
         return {
-            "kind": self.kind, "value": self.value, "name": self.name, "loop": self.loop_text,
+            "kind": self.kind, "value": self.value, "sync": self.sync, "name": self.name, "loop": self.loop_text,
             "transition": {"from": self.came_from, "throws": self.throws, "to": self.name, "text": self.transition_text,
                            "thrown": done, "first_beat": self.first_beat},
             "reached": reached, "reached_after_s": self.reached_after_s,

@@ -2,8 +2,10 @@
 
 Beats are counted on one axis across restarts (a restart leaves a gap of `RESTART_GAP` beats), so a
 drop stays on the diagram after the juggler has started over. A throw is an arc from (beat, hand)
-to (beat + height, the hand of that beat); the physics says whether it was caught there (a catch
-event of that ball at that beat) or dropped (a drop event, at the time it happened).
+to (`lands`, the hand `to`): beat + height, in the other hand for an odd throw or a sync crossing even
+("4x"), in the same one otherwise; the physics says whether it was caught there (a catch event of that
+ball at that beat) or dropped (a drop event, at the time it happened). Beats are times (0.24 s each),
+not the juggler's slots: in sync both hands throw on the same beat (sim/timeline.py).
 """
 
 from __future__ import annotations
@@ -11,12 +13,20 @@ from __future__ import annotations
 import collections
 from typing import Any, Iterable
 
+from juggling_studio.robot.switches import catching_side
+from juggling_studio.siteswap.throws import RobotThrow, throw_height
 from juggling_studio.siteswap.timing import Timing
 
 BEAT_S = Timing().beat
 KEEP_BEATS = 40
 """History kept (the page draws about the last 25 beats, 6 s)."""
 RESTART_GAP = 2
+
+
+def ladder_throw(beat: int, hand: str, throw: RobotThrow, **more: Any) -> dict[str, Any]:
+    """One arc of the diagram: from (beat, hand) to (lands, to); `throw` as the robot makes it (4, "4x")."""
+    return {"beat": beat, "hand": hand, "throw": throw, "lands": beat + throw_height(throw),
+            "to": catching_side(hand, throw), **more}
 
 
 class LadderLog:
@@ -37,10 +47,9 @@ class LadderLog:
 
     def note(self, events: Iterable[Any]) -> None:
         for e in events:
-            beat = self.offset + int(e.beat)
+            beat = self.offset + round(float(e.time) / BEAT_S)  # a slot's takeoff is on a whole beat
             if e.kind == "throw" and e.throw is not None:
-                self.throws.append({"beat": beat, "hand": e.hand, "throw": int(e.throw), "ball": e.ball,
-                                    "end": None, "reason": None})
+                self.throws.append(ladder_throw(beat, e.hand, e.throw, ball=e.ball, end=None, reason=None))
             elif e.kind == "catch":
                 thrown = self._landing(e.ball, beat)
                 if thrown is not None:
@@ -59,23 +68,23 @@ class LadderLog:
     def _landing(self, ball: int | None, beat: int | None) -> dict[str, Any] | None:
         """The last open throw of `ball` (landing at `beat`, when given)."""
         for t in reversed(self.throws):
-            if t["ball"] == ball and t["end"] is None and (beat is None or t["beat"] + t["throw"] == beat):
+            if t["ball"] == ball and t["end"] is None and (beat is None or t["lands"] == beat):
                 return t
         return None
 
     def _trim(self) -> None:
         newest = self.throws[-1]["beat"] if self.throws else self.offset
-        while self.throws and self.throws[0]["beat"] + self.throws[0]["throw"] < newest - KEEP_BEATS:
+        while self.throws and self.throws[0]["lands"] < newest - KEEP_BEATS:
             self.throws.popleft()
         while self.marks and self.marks[0]["beat"] < newest - KEEP_BEATS:
             self.marks.popleft()
 
-    def view(self, session_time: float, upcoming: list[tuple[int, str, int]]) -> dict[str, Any]:
-        """JSON for the page: beats on one axis, `now` fractional; committed throws not yet made."""
+    def view(self, session_time: float, upcoming: list[tuple[int, str, RobotThrow]]) -> dict[str, Any]:
+        """JSON for the page: beats on one axis, `now` fractional; committed throws (beat, hand, throw) not yet made."""
         return {
             "beat_s": BEAT_S,
             "now": round(self.offset + session_time / BEAT_S, 3),
             "throws": list(self.throws),
-            "committed": [{"beat": self.offset + b, "hand": h, "throw": a} for b, h, a in upcoming],
+            "committed": [ladder_throw(self.offset + b, h, a) for b, h, a in upcoming],
             "marks": list(self.marks),
         }

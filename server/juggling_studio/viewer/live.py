@@ -23,12 +23,16 @@ import mujoco
 import viser
 
 from juggling_studio.siteswap.errors import SiteswapError
-from juggling_studio.siteswap.notation import analyze
-from juggling_studio.siteswap.states import parse_state, state_to_str, str_to_state, throw_from
+from juggling_studio.siteswap.states import state_to_str, str_to_state, throw_from
+from juggling_studio.siteswap.sync.states import sync_state_to_str
 from juggling_studio.siteswap.timing import Timing
 from juggling_studio.viewer.goal import Goal
 from juggling_studio.viewer.graph_view import MAX_HEIGHT
-from juggling_studio.viewer.ladder import LadderLog
+from juggling_studio.viewer.ladder import BEAT_S, LadderLog
+from juggling_studio.viewer.notations import (
+    SYNC_WIDTH, analyze_either, ground_pattern, pattern_loop, sync_loop_through, sync_states_along, throw_texts,
+    validate_state,
+)
 from juggling_studio.viewer.patterns import validate_pattern
 from juggling_studio.viewer.replay_view import ReplayPlayer
 from juggling_studio.viewer.live_scene import LiveScene
@@ -111,7 +115,7 @@ class LiveView:
         self.target_visits = 0
         self._last_state: str | None = None
         self._resume_goal = False
-        self.goal = Goal("pattern", self.pattern, analyze(self.pattern).loop_throws)
+        self.goal = Goal("pattern", self.pattern, pattern_loop(self.pattern))
         self.juggling = self.pattern  # the name of what is juggled now (a pattern, or a loop through a state)
         self.ladder = LadderLog()
         self._ladder_started = False
@@ -174,6 +178,22 @@ class LiveView:
         self.data = self.juggler.data
         self._restart(reason="started")
 
+    def _sync_planners(self) -> None:
+        """Before the first sync session: the planners take in the sync triples' warm starts (read from the
+        shared cache, or built once, ~40 s a hand); vanilla sessions never wait for them."""
+        from juggling_studio.sim.juggler import SIDES, default_planner_factory
+
+        make = default_planner_factory(self.juggler.preset, compiled="background", sync=True)
+        if not all(getattr(p, "has_sync_library", lambda _p: True)(self.juggler.preset)
+                   for p in self.juggler.planners.values()):
+            self.message = "loading the sync planners' warm starts (built once, ~40 s a hand, when not cached)"
+        self.juggler.planners = {side: make(side) for side in SIDES}
+
+    def _session_sync(self) -> bool:
+        """The notation of the session juggled now (the goal's until a session exists)."""
+        stream = self.juggler.stream if self.juggler is not None else None
+        return bool(getattr(stream, "sync", False)) if stream is not None else self.goal.sync
+
     def _counts(self) -> tuple[int, int]:
         if self.juggler is None or self.juggler.stream is None:  # no session yet
             return 0, 0
@@ -186,7 +206,7 @@ class LiveView:
 
     def _balls_in_play(self) -> int:
         try:
-            return analyze(self.pattern).balls
+            return analyze_either(self.pattern).balls
         except SiteswapError:
             return 0
 
@@ -310,36 +330,34 @@ class LiveView:
             self._status = self._make_status()
 
     def _validate_state(self, state: str) -> str:
-        mask, width = parse_state(state)  # the core's reading of a state: [1101], 1,1,0,1 or 1101
-        balls = self._balls_in_play()
-        if width > MAX_HEIGHT:
-            raise SiteswapError(f"state {state!r} is longer than the max height {MAX_HEIGHT}")
-        if mask.bit_count() != balls:
-            raise SiteswapError(
-                f"state {state!r} holds {mask.bit_count()} balls but the juggler juggles {balls}; "
-                f"click a state of the {balls}-ball graph"
-            )
-        return state_to_str(mask, MAX_HEIGHT)
+        """The core's reading of a state ([1101], 1,1,0,1 or 1101; sync [1100|1100]), of the balls juggled."""
+        return validate_state(state, self._balls_in_play())
 
     # ----- commands (simulation thread only) --------------------------------------------------
 
     def _apply_pattern(self, pattern: str, asked: float) -> None:
-        """Juggle `pattern` next; another ball count starts over (a running start, see _restart)."""
-        new_balls = analyze(pattern).balls != self._balls_in_play()
+        """Juggle `pattern` next; another ball count or notation starts over (a running start, see _restart)."""
+        balls = analyze_either(pattern).balls
+        new_balls = balls != self._balls_in_play()
         self.pattern, self.goal, self.target_state = pattern, Goal("pattern", pattern), None
         self.message = f"going to {pattern}"
         if self.juggler is None:
             return
         if new_balls:
-            self._restart(reason=f"{analyze(pattern).balls} balls")
+            self._restart(reason=f"{balls} balls")
+        elif self.goal.sync != self._session_sync():
+            self._restart(reason="sync: both hands at once" if self.goal.sync else "vanilla: the hands alternate")
         elif self._ready_for_goal():
             self._apply_goal(asked)
 
     def _apply_state(self, state: str, asked: float) -> None:
-        """Fly to `state`, then loop through it; kept as the goal, so a restart flies there again."""
+        """Fly to `state`, then loop through it; kept as the goal, so a restart flies there again.
+        A state of the other notation starts over in it (the running start, then the flight)."""
         self.goal, self.target_state, self.target_visits = Goal("state", state), state, 0
         self.message = f"flying to [{state}], then a loop through it"
-        if self.juggler is not None and self._ready_for_goal():
+        if self.juggler is not None and self.goal.sync != self._session_sync():
+            self._restart(reason="a sync state" if self.goal.sync else "a vanilla state")
+        elif self.juggler is not None and self._ready_for_goal():
             self._apply_goal(asked)
 
     def _ready_for_goal(self) -> bool:
@@ -351,12 +369,13 @@ class LiveView:
         first_beat = self._first_new_beat()
         try:
             if goal.kind == "pattern":
-                throws = self.juggler.request_pattern(goal.value)
-                goal.loop = analyze(goal.value).loop_throws
+                throws = throw_texts(self.juggler.request_pattern(goal.value))
+                goal.loop = pattern_loop(goal.value)
             else:
-                throws = self.juggler.request_state(f"[{goal.value}]")
+                throws = throw_texts(self.juggler.request_state(f"[{goal.value}]"))
                 # the stream's own loop through the state (what it will juggle there), not a guess
-                goal.loop = tuple(self.juggler.stream._loop_through(str_to_state(goal.value)))
+                goal.loop = sync_loop_through(goal.value) if goal.sync else \
+                    tuple(self.juggler.stream._loop_through(str_to_state(goal.value)))
         except (SiteswapError, ValueError) as exc:
             self._show_error(str(exc))
             return
@@ -388,7 +407,9 @@ class LiveView:
             self._restarts += self._ladder_started  # the first start is not a restart
             self.ladder.restart(self._sim_time_now() if self._ladder_started else None)
             self._ladder_started = True
-            ground = str(self._balls_in_play())
+            ground = ground_pattern(self._balls_in_play(), self.goal.sync)
+            if self.goal.sync:
+                self._sync_planners()
             self.juggler.start(ground)
             self.juggling = ground
             self._resume_goal = (self.goal.kind, self.goal.value) != ("pattern", ground)
@@ -536,6 +557,9 @@ class LiveView:
         if player is not None:  # the recording's ladder, at the replay's time
             return player.ladder_view()
         upcoming = self.juggler.upcoming_throws if self.juggler is not None and self.juggler.stream else []
+        timeline = self.juggler.timeline if self.juggler is not None else None
+        # slots to beats (in sync both hands' slots of a throw pair are one beat: sim/timeline.py)
+        upcoming = [(round(timeline.time(slot) / BEAT_S), hand, a) for slot, hand, a in upcoming] if timeline else []
         with self._lock:
             return self.ladder.view(self._sim_time_now(), upcoming)
 
@@ -555,6 +579,7 @@ class LiveView:
         beat = int(self.juggler.beat) if self.juggler is not None else None
         return {
             "pattern": self.pattern,
+            "sync": self._session_sync(),
             "balls": self._balls_in_play(),
             "state": self._current_state(),
             "juggling": self.juggling,
@@ -588,14 +613,21 @@ class LiveView:
         """The first beat whose throw the request decides: the ones already committed (the juggler
         plans two beats ahead) are made as planned; a fresh start begins at beat 0."""
         upcoming = self.juggler.upcoming_throws
-        return max(b for b, _h, _a in upcoming) + 1 if upcoming and self.juggler.beat > 0 else 0
+        first = max(b for b, _h, _a in upcoming) + 1 if upcoming and self.juggler.beat > 0 else 0
+        # sync: a committed right-hand throw brings its pair's left one with it; the next pair starts on an even slot
+        return first + first % 2 if self._session_sync() else first
 
-    def _set_path(self, throws: list[int], goal: set[str]) -> None:
+    def _set_path(self, throws: list, goal: set[str]) -> None:
         """The states the juggler will pass through: from now along the committed throws, then the
         transition's throws, until the goal (the pattern's loop or the clicked state)."""
         state = self._current_state()
         self._transition_path, self._path_goal = [], goal
         if not state:
+            return
+        if self._session_sync():  # from the stream's state (after the committed throw pairs), pair by pair
+            path = sync_states_along(sync_state_to_str(self.juggler.stream.state, SYNC_WIDTH), throws)
+            cut = next((i for i, s in enumerate(path) if s in goal), len(path) - 1)
+            self._transition_path = path[:cut + 1] if cut else []
             return
         path, mask = [state], str_to_state(state)
         for throw in [a for _b, _h, a in self.juggler.upcoming_throws] + list(throws):

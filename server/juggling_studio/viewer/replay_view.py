@@ -14,10 +14,10 @@ import mujoco
 import numpy as np
 
 from juggling_studio.sim.recorder import Replay
-from juggling_studio.sim.timeline import SyncTimeline
+from juggling_studio.sim.timeline import SyncTimeline, VanillaTimeline
 from juggling_studio.siteswap.throws import throw_from_code
 from juggling_studio.siteswap.timing import Timing, hand_of_beat
-from juggling_studio.viewer.ladder import BEAT_S, KEEP_BEATS
+from juggling_studio.viewer.ladder import BEAT_S, KEEP_BEATS, ladder_throw
 
 DROP_LEAD_S = 1.5
 """A jump to a drop starts this long before it, so the throw that failed is seen on its way."""
@@ -83,19 +83,21 @@ class ReplayPlayer:
         lo, hi = np.searchsorted(r.throws[:, 0], [now - (KEEP_BEATS + 10) * BEAT_S, now], side="right") \
             if len(r.throws) else (0, 0)
         throws = []
-        lands = (SyncTimeline(Timing(), 1).lands if r.meta.get("sync") else lambda slot, a: slot + a)
-        for _time, beat, ball, code in r.throws[lo:hi]:
-            # a sync recording counts slots (sim/timeline.py) and writes a crossing even as its negative height
-            beat, ball, throw = int(beat), int(ball), throw_from_code(int(code))
-            t = {"beat": beat, "hand": hand_of_beat(beat), "throw": throw, "ball": ball, "end": None, "reason": None}
-            if self._caught.get((ball, lands(beat, throw)), np.inf) <= now:
+        timeline = (SyncTimeline if r.meta.get("sync") else VanillaTimeline)(Timing(), 1)
+        beat_of = timeline.step  # one physics step a beat: a slot's step is the beat of its takeoff
+        for _time, slot, ball, code in r.throws[lo:hi]:
+            # a recording counts slots (sim/timeline.py) and writes a crossing even as its negative height
+            slot, ball, throw = int(slot), int(ball), throw_from_code(int(code))
+            t = ladder_throw(beat_of(slot), hand_of_beat(slot), throw, ball=ball, end=None, reason=None)
+            if self._caught.get((ball, timeline.lands(slot, throw)), np.inf) <= now:
                 t["end"] = "caught"
-            elif (ball, beat) in dropped:
-                d = dropped[(ball, beat)]
+            elif (ball, slot) in dropped:
+                d = dropped[(ball, slot)]
                 t.update(end="dropped", reason=d["reason"], at=round(d["time"] / BEAT_S, 3))
             throws.append(t)
         start_catches = r.catches[(r.catches[:, 3] == 0) & (r.catches[:, 0] <= now)] if len(r.catches) else []
-        marks = [{"kind": "catch", "beat": int(beat), "hand": hand_of_beat(int(beat))} for _t, beat, _b, _r in start_catches]
+        marks = [{"kind": "catch", "beat": beat_of(int(slot)), "hand": hand_of_beat(int(slot))}
+                 for _t, slot, _b, _r in start_catches]
         marks += [{"kind": "drop", "beat": round(d["time"] / BEAT_S, 3), "hand": d["hand"], "reason": d["reason"]}
                   for d in r.drops if d["ball"] < 0 and d["time"] <= now]
         return {"beat_s": BEAT_S, "now": round(self.t / BEAT_S, 3), "throws": throws, "committed": [],
