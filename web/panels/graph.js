@@ -2,13 +2,18 @@
 // matter now (current, clicked target, transition flown, loop juggled) labelled where no label
 // overlaps another; the loop and the transition named in the legend. Drawn in screen pixels (the
 // layout's x, y in [0, 1] times the view), so text and nodes keep their size when zoomed.
+// The graph is the notation juggled: the sync state graph (states left|right, edges throw pairs) while a
+// sync pattern is juggled; the "sync" box shows the other one, and a click on its states starts over in it.
 import { getJSON, juggle, esc, svgEl, setHTML } from "../api.js";
+import { graphTitle } from "../sync.js";
 
 const PAD = 28, CHAR_W = 7.3, LABEL_H = 15, MIN_K = 0.6, MAX_K = 12;
 
 export function createGraph(svg, studio) {
   let graph = null, nodes = {}, edges = [], view = { k: 1, x: 0, y: 0 }, size = { w: 400, h: 300 };
   let last = null, balls = null, hovered = null, layers = null, highlightKey = "", loading = false;
+  let shownSync = null, pinnedSync = null, juggledSync = null;  // pinned: the box's choice, until the notation juggled changes
+  const syncBox = document.getElementById("graph-sync");
 
   // ----- geometry -----
   const base = (n) => [PAD + n.x * (size.w - 2 * PAD), PAD + n.y * (size.h - 2 * PAD)];
@@ -27,21 +32,23 @@ export function createGraph(svg, studio) {
   }
 
   // ----- building -----
-  async function load(b) {
+  async function load(b, sync) {
     loading = true;
     try {
-      graph = await getJSON("/api/live/graph");
+      graph = await getJSON("/api/live/graph?sync=" + sync);
     } finally {
       loading = false;
     }
     balls = b;
+    shownSync = sync;
+    syncBox.checked = sync;
+    svg.dataset.sync = String(sync);
     nodes = {};
     for (const n of graph.nodes) nodes[n.state] = n;
     svg.replaceChildren();
     layers = { edges: svgEl("g", {}, svg), nodes: svgEl("g", {}, svg), labels: svgEl("g", {}, svg),
                hover: svgEl("g", {}, svg) };
-    document.getElementById("graph-title").textContent =
-      `${graph.balls} balls, throws up to ${graph.max_height} (no ${graph.exclude.join(", ")}): ground state left, excited right`;
+    document.getElementById("graph-title").textContent = graphTitle(graph);
     edges = graph.edges.map((e) => {
       const el = svgEl("path", { class: "edge" }, layers.edges);
       svgEl("title", {}, el).textContent = `throw ${e.throw}: [${e.from}] → [${e.to}]`;
@@ -128,7 +135,8 @@ export function createGraph(svg, studio) {
     for (const e of edges) {
       const cls = e.el.getAttribute("class");
       if (cls === "edge" || !e.mid) continue;
-      const b = box(e.mid[0] - 5, e.mid[1] - 8, 10, 15);
+      const w = String(e.throw).length * CHAR_W + 3;  // "4", or a throw pair "(4x,6)"
+      const b = box(e.mid[0] - w / 2, e.mid[1] - 8, w, 15);
       if (placed.some((p) => overlaps(p, b))) continue;
       placed.push(b);
       const t = svgEl("text", { x: (b.x + 1.5).toFixed(1), y: (b.y + 11.5).toFixed(1), class: "throw-label" }, layers.labels);
@@ -145,7 +153,8 @@ export function createGraph(svg, studio) {
     const n = nodes[hovered];
     const [x, y] = screen(n);
     const lines = [`[${n.state}]`, `excitation ${n.excitation}${n.state === last?.state ? " · the juggler is here" : ""}`,
-                   "click: fly here, then a loop through it"];
+                   Boolean(graph.sync) === Boolean(last?.sync) ? "click: fly here, then a loop through it"
+                     : `click: start over ${graph.sync ? "in sync" : "in vanilla"}, fly here, then a loop`];
     const w = Math.max(...lines.map((l) => l.length)) * 6.9 + 12, h = lines.length * 15 + 8;
     let bx = x + 12, by = y - h - 8;
     if (bx + w > size.w) bx = x - w - 12;
@@ -217,12 +226,16 @@ export function createGraph(svg, studio) {
   document.getElementById("zoom-in").addEventListener("click", () => zoomAt(1.5, ...centre()));
   document.getElementById("zoom-out").addEventListener("click", () => zoomAt(1 / 1.5, ...centre()));
   document.getElementById("zoom-fit").addEventListener("click", fit);
+  syncBox.addEventListener("change", () => { pinnedSync = syncBox.checked; studio.refresh(); });
   new ResizeObserver(() => { const old = size; measure(); if (old.w !== size.w || old.h !== size.h) draw(); }).observe(svg);
 
   return {
     async update(s) {
       last = s;
-      if (s.balls && s.balls !== balls && !loading) await load(s.balls);
+      const sync = Boolean(s.sync);
+      if (sync !== juggledSync) { juggledSync = sync; pinnedSync = null; }  // a new notation: the graph follows it
+      const want = pinnedSync ?? sync;
+      if (s.balls && (s.balls !== balls || want !== shownSync) && !loading) await load(s.balls, want);
       if (graph) highlight(s);
     },
     shown() { measure(); draw(); },

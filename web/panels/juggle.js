@@ -1,6 +1,9 @@
-// The siteswap box (with completions valid from the current state), Juggle, play/pause, speed,
-// preset, restart, and the line that says where the juggler is going and when it got there.
+// The siteswap box (with completions valid from the current state, in either notation: 423 or sync
+// (6x,4)*, each with its balls, period, state and ground/excited, or the core's explanation of what is
+// wrong), Juggle, play/pause, speed, preset, restart, and the line that says where the juggler is going
+// and when it got there.
 import { getJSON, postJSON, juggle, esc, setHTML } from "../api.js";
+import { factsText } from "../sync.js";
 
 const $ = (id) => document.getElementById(id);
 
@@ -37,7 +40,7 @@ export function createJuggle(studio) {
       li.dataset.pattern = s.pattern;
       const via = s.restart ? esc(s.restart)
         : s.transition?.length ? `via ${esc(s.transition.join(" "))} from [${esc(answer.state)}]` : "no transition needed";
-      li.innerHTML = `<span class="pat">${esc(s.pattern)}</span><span class="via">${s.balls} balls · period ${s.period}` +
+      li.innerHTML = `<span class="pat">${esc(s.pattern)}</span><span class="via">${factsText(s)}` +
         `${s.table_i ? " · Table I" : ""} · ${via}</span>`;
       li.addEventListener("mousedown", (e) => { e.preventDefault(); go(s.pattern); });
       list.append(li);
@@ -109,7 +112,7 @@ export function createJuggle(studio) {
     const t = g.transition;
     const done = t.thrown ?? 0;
     const throws = t.throws.map((a, i) =>
-      `<span class="${i < done ? "done" : i === done && !g.reached ? "next" : ""}">${a}</span>`).join(" ");
+      `<span class="${i < done ? "done" : i === done && !g.reached ? "next" : ""}">${esc(a)}</span>`).join(" ");
     const to = g.kind === "state" ? `[${g.value}] (${g.loop})` : g.value;
     const parts = !t.throws.length && t.from === g.name ? [esc(g.name)] : [esc(t.from), throws, esc(to)].filter((x) => x);
     const line = `<span class="throws" id="transition-throws" title="from what was juggled, the transition's throws, into the loop">${parts.join(" → ")}</span>`;

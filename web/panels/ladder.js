@@ -1,8 +1,9 @@
 // The ladder diagram of the live juggle: time runs right, the right hand's rail above, the left's
-// below; each throw an arc from its beat and hand to the beat and hand it lands in (odd throws
-// cross, even ones return to the same hand), coloured as its ball in the 3D view. The physics'
-// verdict is marked: a dot where the ball was caught, a cross (and a red arc) where it was dropped.
-// Dashed: the committed throws not yet made (the juggler plans two beats ahead).
+// below; each throw an arc from its beat and hand to the beat and hand it lands in (`lands`, `to`, as
+// the studio says: odd throws and sync crossing evens "4x" cross, the others return to the same hand),
+// coloured as its ball in the 3D view. In sync both hands throw on the same beat, every other beat.
+// The physics' verdict is marked: a dot where the ball was caught, a cross (and a red arc) where it was
+// dropped. Dashed: the committed throws not yet made (the juggler plans two beats ahead).
 import { getJSON, svgEl } from "../api.js";
 
 const BALL_COLOURS = ["#e63946", "#1d78dc", "#2ea043", "#f5a000", "#8e44ad", "#00a8a8", "#dc5aa0", "#785a28", "#5a5a5a"];
@@ -19,7 +20,6 @@ export function createLadder(svg, studio) {
     const yR = H * 0.32, yL = H * 0.70, start = L.now - PAST, span = PAST + AHEAD;
     const X = (beat) => LEFT + (beat - start) * (W - LEFT - RIGHT) / span;
     const Y = (hand) => (hand === "right" ? yR : yL);
-    const handOf = (beat, hand0, throwBeat) => ((beat - throwBeat) % 2 === 0 ? hand0 : hand0 === "right" ? "left" : "right");
     for (let b = Math.ceil(start); b <= L.now + AHEAD; b++) {
       svgEl("line", { x1: X(b), y1: yR - 4, x2: X(b), y2: yL + 4, class: "tick" }, svg);
     }
@@ -36,11 +36,11 @@ export function createLadder(svg, studio) {
         svgEl("text", { x: X(t.beat) - 3, y: Y(t.hand) + (t.hand === "right" ? -5 : 13), class: "num" }, svg).textContent = "0";
         return { x1: X(t.beat), y1: Y(t.hand) };
       }
-      const land = t.beat + t.throw, h0 = t.hand, h1 = handOf(land, h0, t.beat);
+      const land = t.lands, h0 = t.hand, h1 = t.to;
       const x0 = X(t.beat), x1 = X(land), y0 = Y(h0), y1 = Y(h1);
       let d, mx, my;
       if (h0 === h1) {  // back to the same hand: a bump outwards, higher for higher throws
-        const lift = Math.min(8 + 3 * t.throw, H * 0.21);
+        const lift = Math.min(8 + 3 * (land - t.beat), H * 0.21);
         my = h0 === "right" ? y0 - lift : y0 + lift;
         mx = (x0 + x1) / 2;
         d = `M${x0},${y0} Q${mx},${2 * my - y0} ${x1},${y1}`;
@@ -48,7 +48,8 @@ export function createLadder(svg, studio) {
         mx = (x0 + x1) / 2; my = (y0 + y1) / 2;
         d = `M${x0},${y0} L${x1},${y1}`;
       }
-      const p = svgEl("path", { d, class: "arc " + cls, stroke: colour }, svg);
+      const p = svgEl("path", { d, class: "arc " + cls, stroke: colour, "data-beat": t.beat, "data-hand": h0,
+                                "data-throw": t.throw, "data-lands": land, "data-to": h1 }, svg);
       svgEl("title", {}, p).textContent = `${t.throw} thrown at beat ${t.beat} by the ${h0} hand, due at beat ${land} in the ${h1}` +
         (t.end === "caught" ? ": caught" : t.end === "dropped" ? `: dropped (${t.reason})` : "");
       const tx = h0 === h1 ? mx : x0 + (x1 - x0) * 0.3, ty = (h0 === h1 ? my : y0 + (y1 - y0) * 0.3) + 4;
@@ -56,12 +57,12 @@ export function createLadder(svg, studio) {
       return { x1, y1 };
     };
     for (const t of L.throws) {
-      if (t.beat + t.throw < start) continue;
+      if (t.lands < start) continue;
       const colour = t.end === "dropped" ? "#d32f2f" : BALL_COLOURS[(t.ball ?? 0) % BALL_COLOURS.length];
       const end = arc(t, t.end === "dropped" ? "dropped" : "made", colour);
       if (t.end === "caught") svgEl("circle", { cx: end.x1, cy: end.y1, r: 3.6, class: "caught" }, svg);
       if (t.end === "dropped") {
-        const x = X(t.at ?? t.beat + t.throw), y = end.y1, s = 6;
+        const x = X(t.at ?? t.lands), y = end.y1, s = 6;
         const g = svgEl("g", { class: "drop-mark" }, svg);
         svgEl("path", { d: `M${x - s},${y - s}L${x + s},${y + s}M${x - s},${y + s}L${x + s},${y - s}`, class: "drop" }, g);
         svgEl("title", {}, g).textContent = `drop: ${t.reason}`;
