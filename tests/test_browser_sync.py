@@ -3,7 +3,8 @@
 The siteswap box analyses a sync pattern or shows the core's explanation and juggles it live; the
 generator's sync box lists the robot's sync patterns; the graph is the sync state graph while a sync
 pattern is juggled, and a click on a state flies there; the ladder draws both hands on one beat, the
-crossing throws crossing, `*` patterns expanded, checked arc by arc against the pattern.
+crossing throws crossing, `*` patterns expanded, checked arc by arc against the pattern, live and in the
+replay of a sync run.
 """
 
 from __future__ import annotations
@@ -27,8 +28,19 @@ def shared_page(browser, studio):  # noqa: F811
     page.close()
 
 
+SYNC_RUN = {"kind": "pattern", "patterns": ["(4,2x)*"], "catches": 24, "preset": "full", "seed": 0}
+
+
+@pytest.fixture(scope="module")
+def sync_run(studio) -> str:  # noqa: F811
+    """Submitted first (the run pool works while the other tests use the page), replayed last."""
+    answer = studio.post("/api/runs", json=SYNC_RUN)
+    assert answer.status_code == 202, answer.text
+    return answer.json()["id"]
+
+
 @pytest.fixture
-def page(shared_page):
+def page(shared_page, sync_run):
     shared_page.locator('#tabs button[data-tab="graph"]').click()
     shared_page.errors.clear()  # type: ignore[attr-defined]
     yield shared_page
@@ -43,6 +55,42 @@ def reached(studio, pattern: str, timeout: float = 90) -> dict:
 def juggle_rest(studio, pattern: str) -> dict:
     assert studio.post("/api/live", json={"pattern": pattern}).status_code == 200
     return reached(studio, pattern)
+
+
+READ_ARCS = """() => [...document.querySelectorAll('#ladder path.arc.made')].map(p => ({
+    beat: +p.dataset.beat, hand: p.dataset.hand, throw: p.dataset.throw, lands: +p.dataset.lands,
+    to: p.dataset.to, d: p.getAttribute('d')}))"""
+
+
+def check_throw_pairs(arcs: list[dict]) -> list[tuple[str, str]]:
+    """Both hands throw on every other beat; each arc lands where its throw says, drawn across the rails when
+    it crosses. Answers the (left, right) throw pairs, beat by beat."""
+    beats = sorted({a["beat"] for a in arcs})
+    assert len(beats) >= 6 and all(b2 - b1 == 2 for b1, b2 in zip(beats, beats[1:])), beats
+    pairs = []
+    for b in beats:
+        at = {a["hand"]: a for a in arcs if a["beat"] == b}
+        assert set(at) == {"left", "right"}, (b, at)  # both hands throw on the same beat
+        pairs.append((at["left"]["throw"], at["right"]["throw"]))
+        for a in at.values():
+            crosses = a["throw"].endswith("x")
+            assert a["lands"] == b + int(a["throw"].rstrip("x"))
+            assert a["to"] == ({"left": "right", "right": "left"}[a["hand"]] if crosses else a["hand"])
+            ys = [float(v) for v in re.findall(r"[-\d.]+", a["d"])[1::2]]
+            assert (ys[0] != ys[-1]) == crosses  # a crossing throw is drawn from one rail to the other
+    return pairs
+
+
+def expanded(pattern: str) -> list[tuple[str, str]]:
+    """The (left, right) throw pairs of one period, `*` written out: (6x,4)* is (6x,4)(4,6x)."""
+    return [tuple(str(t) for t in beat) for beat in analyze_sync(pattern).beats]
+
+
+def assert_follows(pairs: list[tuple[str, str]], pattern: str) -> None:
+    """The throw pairs drawn, beat after beat, are the pattern's from one of its pairs on."""
+    loop = expanded(pattern)
+    k = loop.index(pairs[0])
+    assert pairs == [loop[(k + i) % len(loop)] for i in range(len(pairs))], (pairs, loop)
 
 
 def options(page) -> dict[str, str]:
@@ -69,6 +117,8 @@ def test_box_analyses_explains_and_juggles_a_sync_pattern(page, studio, artifact
     page.locator("#juggle-go").click()
     poll(lambda: page.locator("#error").inner_text() == "Not juggled: " + detail, timeout=10)
     assert studio.get("/api/live").json()["goal"]["value"] != "(4,4x)"
+    too_high = studio.post("/api/live", json={"pattern": "(a,a)"})  # 10s: above the arms' highest sync throw
+    assert too_high.status_code == 422 and "above the highest sync throw 8" in too_high.json()["detail"]
 
     box.fill("(6x,4)*")
     page.locator("#juggle-go").click()
@@ -86,37 +136,17 @@ def test_ladder_draws_sync_throw_pairs_against_the_pattern(page, studio, artifac
     pattern = "(6x,4)*"
     juggle_rest(studio, pattern)
     since = studio.get("/api/live/ladder").json()["now"]  # on the loop from here (the running start is older)
-    read = """() => [...document.querySelectorAll('#ladder path.arc.made')].map(p => ({
-        beat: +p.dataset.beat, hand: p.dataset.hand, throw: p.dataset.throw, lands: +p.dataset.lands,
-        to: p.dataset.to, d: p.getAttribute('d')}))"""
 
     def made_since() -> list[dict] | None:
         """The arcs thrown since, read at one moment, once 7 throw pairs are drawn."""
-        arcs = [a for a in page.evaluate(read) if a["beat"] >= since]
+        arcs = [a for a in page.evaluate(READ_ARCS) if a["beat"] >= since]
         return arcs if len({a["beat"] for a in arcs}) >= 7 else None
 
     arcs = poll(made_since, timeout=30)
     page.screenshot(path=str(artifacts / "sync-ladder.png"))
-    beats = sorted({a["beat"] for a in arcs})
-    assert len(beats) >= 6 and len({b % 2 for b in beats}) == 1  # a throw pair every other beat
-    assert all(b2 - b1 == 2 for b1, b2 in zip(beats, beats[1:]))
-    expanded = [tuple(str(t) for t in beat) for beat in analyze_sync(pattern).beats]  # * written out
-    assert expanded == [("6x", "4"), ("4", "6x")]
-    pairs = []
-    for b in beats:
-        at = {a["hand"]: a for a in arcs if a["beat"] == b}
-        assert set(at) == {"left", "right"}, (b, at)  # both hands throw on the same beat
-        pairs.append((at["left"]["throw"], at["right"]["throw"]))
-        for a in at.values():
-            height = int(a["throw"].rstrip("x"))
-            crosses = a["throw"].endswith("x")
-            assert a["lands"] == b + height
-            assert a["to"] == ({"left": "right", "right": "left"}[a["hand"]] if crosses else a["hand"])
-            ys = [float(v) for v in re.findall(r"[-\d.]+", a["d"])[1::2]]
-            assert (ys[0] != ys[-1]) == crosses  # a crossing throw is drawn from one rail to the other
     # the throw pairs follow the expanded pattern: left 6x right 4, then left 4 right 6x, and again
-    k = expanded.index(pairs[0])
-    assert pairs == [expanded[(k + i) % 2] for i in range(len(pairs))]
+    assert expanded(pattern) == [("6x", "4"), ("4", "6x")]
+    assert_follows(check_throw_pairs(arcs), pattern)
 
 
 def test_generator_lists_sync_patterns_and_a_click_juggles_one(page, studio, artifacts) -> None:
@@ -162,6 +192,8 @@ def test_graph_is_the_sync_graph_and_a_click_flies_to_a_state(page, studio, arti
     assert set(attributes(page, "#graph circle.node", "data-state")) == {n["state"] for n in layout["nodes"]}
     poll(lambda: page.locator('#graph circle.node.current[data-state="1100|1100"]').count() == 1, timeout=10)
 
+    wrong = studio.post("/api/live", json={"state": "1100|1000"})  # 3 balls: not a state of this graph
+    assert wrong.status_code == 422 and "holds 3 balls but the juggler juggles 4" in wrong.json()["detail"]
     target = "1110|1000"  # excited, not on the loop of (4,4)
     page.locator(f'#graph circle[data-state="{target}"]').click()
     done = page.locator("#reached")
@@ -183,3 +215,20 @@ def test_graph_is_the_sync_graph_and_a_click_flies_to_a_state(page, studio, arti
     page.locator("#graph-sync").check()
     poll(lambda: graph.get_attribute("data-sync") == "true" and page.locator("#graph circle.node").count() == 70,
          timeout=10)
+
+
+def test_replay_of_a_sync_run_draws_its_throw_pairs(page, studio, artifacts, sync_run) -> None:
+    run = poll(lambda: (r := studio.get(f"/api/runs/{sync_run}").json())["status"] in ("done", "failed") and r,
+               timeout=400, every=1.0)
+    assert run["status"] == "done" and run["result"]["drops"] == 0, run
+    replay = studio.get(f"/api/runs/{sync_run}/replay").json()
+    end = replay["duration_s"]
+    assert studio.post("/api/live/replay", json={"run_id": sync_run, "t": end, "playing": False}).status_code == 200
+    poll(lambda: "replay" in page.locator("#ladder-title").inner_text(), timeout=15)
+    page.screenshot(path=str(artifacts / "sync-replay-ladder.png"))
+    arcs = poll(lambda: (a := page.evaluate(READ_ARCS)) and len({x["beat"] for x in a}) >= 8 and a, timeout=15)
+    # the last 4 s are (4,2x)* itself (its running start and transition are older): 4 and 2x, mirrored in turn
+    last = max(a["beat"] for a in arcs)
+    assert_follows(check_throw_pairs([a for a in arcs if a["beat"] > last - 16]), "(4,2x)*")
+    assert studio.post("/api/live/replay", json={"stop": True}).status_code == 200
+    poll(lambda: studio.get("/api/live").json()["replay"] is None, timeout=10)
