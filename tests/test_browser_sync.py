@@ -209,12 +209,16 @@ def test_graph_is_the_sync_graph_and_a_click_flies_to_a_state(page, studio, arti
     poll(lambda: page.locator("#graph circle.node.loop").count() == len(set(states)), timeout=10)
     page.screenshot(path=str(artifacts / "sync-graph.png"))
 
-    page.locator("#graph-sync").uncheck()  # the other notation's graph, on request
+    page.locator("#graph-sync").uncheck()  # the other notation's graph, on request (the juggler goes on in sync)
     poll(lambda: graph.get_attribute("data-sync") == "false" and page.locator("#graph circle.node").count() == 126,
          timeout=10)
-    page.locator("#graph-sync").check()
-    poll(lambda: graph.get_attribute("data-sync") == "true" and page.locator("#graph circle.node").count() == 70,
-         timeout=10)
+    assert studio.get("/api/live").json()["sync"]
+    vanilla = "111010000"  # a click there starts over in vanilla, then flies to it
+    page.locator(f'#graph circle[data-state="{vanilla}"]').click()
+    poll(lambda: done.count() and f"[{vanilla}]" in done.inner_text(), timeout=60)
+    live = studio.get("/api/live").json()
+    assert not live["sync"] and live["goal"]["value"] == vanilla and not live["goal"]["sync"]
+    assert graph.get_attribute("data-sync") == "false"  # the graph follows the notation juggled
 
 
 def test_replay_of_a_sync_run_draws_its_throw_pairs(page, studio, artifacts, sync_run) -> None:

@@ -179,14 +179,15 @@ class LiveView:
         self._restart(reason="started")
 
     def _sync_planners(self) -> None:
-        """Before the first sync session: the planners take in the sync triples' warm starts (read from the
-        shared cache, or built once, ~40 s a hand); vanilla sessions never wait for them."""
+        """Before a sync session: the planners hold the sync triples' warm starts of the preset (read with the
+        planner from the shared cache, or built here once, ~40 s a hand); vanilla sessions never wait for them."""
         from juggling_studio.sim.juggler import SIDES, default_planner_factory
 
-        make = default_planner_factory(self.juggler.preset, compiled="background", sync=True)
-        if not all(getattr(p, "has_sync_library", lambda _p: True)(self.juggler.preset)
-                   for p in self.juggler.planners.values()):
-            self.message = "loading the sync planners' warm starts (built once, ~40 s a hand, when not cached)"
+        preset = self.juggler.preset
+        if all(getattr(p, "has_sync_library", lambda _p: True)(preset) for p in self.juggler.planners.values()):
+            return
+        self.message = "building the sync planners' warm starts (once, ~40 s a hand)"
+        make = default_planner_factory(preset, compiled="background", sync=True)
         self.juggler.planners = {side: make(side) for side in SIDES}
 
     def _session_sync(self) -> bool:
