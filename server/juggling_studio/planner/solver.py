@@ -29,7 +29,7 @@ from juggling_studio.planner.compile import build_in_background, compiled_librar
 from juggling_studio.planner.hand import HandModel, from_robot
 from juggling_studio.planner.plan import ConstraintRecord, Plan
 from juggling_studio.planner.problem import BLOCKS, N_DYN, NP, NW, NZ, P_DIR, P_NOMINAL, Problem
-from juggling_studio.planner.sqp import Sqp
+from juggling_studio.planner.sqp import Sqp, Buffered
 from juggling_studio.planner.timing import (
     ALL_THROWS, BEAT, GRAVITY, H, K_TD, KNOT_TIMES, N_STEPS, THROW_HEIGHTS, T_TD, VACANT_KNOTS,
 )
@@ -158,6 +158,7 @@ class Planner:
         self.recent: dict[tuple, list[_Solution]] = {}   # the newest RECENT_KEPT solutions of each triple
         self._scenario_balls: dict[tuple, np.ndarray | None] = {}
         self._is_robot_hand: bool | None = None
+        self._eval_buf: tuple | None = None
         self._library_key = f"{side}_{self.hand.fingerprint()}_{_problem_hash(self.problem)}_{_bounds_hash()}"
         # build the whole library when a cycle fails with no neighbour to seed from (scene hands only).
         # Not under limit constraints: most triples are beyond the motors there (docs/robot.md), so the
@@ -331,7 +332,7 @@ class Planner:
             total_ms, cpu_ms, eval_ms = total_ms + ms, cpu_ms + cms, eval_ms + ems
             stats = solver.stats()
             w = np.asarray(out["x"]).ravel()
-            evaluated = [np.asarray(v) for v in self.problem.evaluate(w, p)]
+            evaluated = self._evaluate(w, p)
             viol = self._violation(w, evaluated[0].ravel(), lbg, ubg, lbx, ubx)
             ok = stats["return_status"] in SUCCESS_STATUSES and viol <= TOL
             if ok:
@@ -362,6 +363,15 @@ class Planner:
         if not sols:
             return None
         return min(sols, key=lambda s: float(np.sum(((s.z0 - z0) * Z0_SCALE) ** 2)))
+
+    def _evaluate(self, w: np.ndarray, p: np.ndarray) -> list[np.ndarray]:
+        """The problem's rows and hand trajectory at w (`Problem.evaluate`), through CasADi's buffers: a
+        third of the time of its DM outputs (every output is dense)."""
+        if self._eval_buf is None:
+            f = self.problem.evaluate
+            self._eval_buf = (Buffered(f), [f.sparsity_out(i).size() for i in range(f.n_out())])
+        buf, shapes = self._eval_buf
+        return [o.reshape(shape, order="F").copy() for o, shape in zip(buf(w, p), shapes)]
 
     def _scenario_ball(self, key: tuple) -> np.ndarray | None:
         """The incoming ball (b, v at t = 0) a library entry of a vanilla triple was solved for: its
@@ -413,7 +423,7 @@ class Planner:
             sol = _Solution(res.w, res.lam_g, res.lam_x, p_i[:NZ].copy(), ball_i)
         found = None
         if res is not None:
-            evaluated = [np.asarray(v) for v in self.problem.evaluate(res.w, p)]
+            evaluated = self._evaluate(res.w, p)
             viol = self._violation(res.w, evaluated[0].ravel(), *bounds)
             if viol <= TOL:
                 out = {"x": res.w, "lam_g": res.lam_g, "lam_x": res.lam_x}

@@ -26,6 +26,7 @@ import casadi as ca
 import daqp
 import numpy as np
 import scipy.sparse as sp
+from scipy.linalg import solve_triangular
 
 from juggling_studio.planner.problem import N_DYN, NW, NZ, Problem
 from juggling_studio.planner.timing import N_STEPS
@@ -60,7 +61,7 @@ class SqpResult:
     iterations: int
 
 
-class _Buffered:
+class Buffered:
     """A CasADi function evaluated into fixed numpy arrays (its outputs' nonzeros)."""
 
     def __init__(self, f: ca.Function):
@@ -114,8 +115,8 @@ class Sqp:
     def set_solver(self, nlpsol: ca.Function) -> None:
         """Take the derivative functions of this IPOPT instance (SX-evaluated or compiled)."""
         jac, hess = nlpsol.get_function("nlp_jac_g"), nlpsol.get_function("nlp_hess_l")
-        self._jac, self._hess = _Buffered(jac), _Buffered(hess)
-        self._grad = _Buffered(nlpsol.get_function("nlp_grad_f"))
+        self._jac, self._hess = Buffered(jac), Buffered(hess)
+        self._grad = Buffered(nlpsol.get_function("nlp_grad_f"))
         jr, jc = (np.asarray(v) for v in jac.sparsity_out(1).get_triplet())
         task = jr >= N_DYN
         self._j_sel, self._j_rows, self._j_cols = np.flatnonzero(task), jr[task] - N_DYN, jc[task]
@@ -175,7 +176,8 @@ class Sqp:
                 break
             w = c.w_of(u, z0)
             g, jt = self._jacobian(w, p)
-            grad_u = c.St @ self._grad(w, p)[1]
+            grad_w = self._grad(w, p)[1].copy()
+            grad_u = c.St @ grad_w
             a[:nr] = (jt @ c.S)[rows]
             wy = w[yrows]
             lo = np.concatenate([lbt[rows] - g[rows], lby[yrows] - wy])
@@ -184,14 +186,14 @@ class Sqp:
             hi[~np.isfinite(hi)] = BIG
             eq = lo == hi
             if it > 0 and self._kkt_ok(a, lo, hi, lam_q, grad_u):
-                return self._result(u, p, lam_t, lam_q[nr:], yrows, it)
+                return self._result(u, p, lam_t, lam_q[nr:], yrows, it, (w, jt, grad_w))
             if it == 0:
                 hu, expect = c.hf_u, eq
             else:
                 hu, expect = self._hessian_u(w, p, lam_t), eq | (np.abs(lam_q) > ACTIVE)
             target = np.where(lam_q > 0, hi, lo)
-            h, f, rho0 = _convexify(hu, grad_u, a[expect], target[expect], rho0)
-            step = _working_set_step(h, f, a, lo, hi, expect, target, lam_q) if it > 0 else None
+            h, f, rho0, chol = _convexify(hu, grad_u, a[expect], target[expect], rho0)
+            step = _working_set_step(chol, f, a, lo, hi, expect, target, lam_q) if it > 0 else None
             if step is None:
                 step = _qp(h, f, a, lo, hi, eq | expect)
                 if step is None:
@@ -226,14 +228,19 @@ class Sqp:
         slack = np.where(lam > 0, hi, np.where(lam < 0, -lo, 0.0))
         return bool(np.max(np.abs(lam) * np.minimum(slack, BIG)) <= COMPL_TOL)
 
-    def _result(self, u, p, lam_t, lam_y, yrows, iterations) -> SqpResult:
-        """Lifted multipliers: the task rows' from the QP, the dynamics' from stationarity in (q, qd)."""
+    def _result(self, u, p, lam_t, lam_y, yrows, iterations, at=None) -> SqpResult:
+        """Lifted multipliers: the task rows' from the QP, the dynamics' from stationarity in (q, qd).
+        `at`: (w, task Jacobian, cost gradient) already evaluated at this u (the KKT exit)."""
         c = self.c
-        w = c.w_of(u, p[:NZ])
         lam_x = np.zeros(NW)
         lam_x[yrows] = lam_y
-        _, jt = self._jacobian(w, p)
-        r = self._grad(w, p)[1] + jt.T @ lam_t + lam_x
+        if at is None:
+            w = c.w_of(u, p[:NZ])
+            _, jt = self._jacobian(w, p)
+            grad_w = self._grad(w, p)[1]
+        else:
+            w, jt, grad_w = at
+        r = grad_w + jt.T @ lam_t + lam_x
         mu = -c.ay_inv_t @ r[c.yidx]
         return SqpResult(w, np.concatenate([mu, lam_t]), lam_x, iterations)
 
@@ -258,33 +265,34 @@ def _convexify(hu: np.ndarray, grad: np.ndarray, a_act: np.ndarray, r_act: np.nd
     for i in range(first, len(RHO)):
         h = hu + RHO[i] * ata if RHO[i] else hu
         try:
-            np.linalg.cholesky(h)
+            chol = np.linalg.cholesky(h)
         except np.linalg.LinAlgError:
             continue
-        return h, grad - RHO[i] * (an.T @ rn), i
+        return h, grad - RHO[i] * (an.T @ rn), i, chol
     # indefinite beyond the expected rows' span (iterates far from the optimum): clip the eigenvalues
     # of the penalised Hessian at the cost's smallest (a modified Newton step; no longer exact there)
     h = hu + RHO[-1] * ata
     e, v = np.linalg.eigh(h)
     h = (v * np.maximum(e, CLIP_FLOOR)) @ v.T
-    return h, grad - RHO[-1] * (an.T @ rn), len(RHO) - 1
+    return h, grad - RHO[-1] * (an.T @ rn), len(RHO) - 1, np.linalg.cholesky(h)
 
 
-def _working_set_step(h, f, a, lo, hi, work, target, lam_prev):
+def _working_set_step(chol, f, a, lo, hi, work, target, lam_prev):
     """The QP's solution if its active set is the working set `work` (the last QP's, which near the
-    solution no longer changes): one KKT solve instead of DAQP, accepted only if every other row holds
-    and every multiplier pushes the right way (then it is the QP's unique solution). None otherwise."""
+    solution no longer changes): the KKT system solved through the Hessian's Cholesky factor L (the
+    Schur complement Y^T Y, Y = L^-1 A_W^T: half the work of factoring the whole KKT matrix), accepted
+    only if every other row holds and every multiplier pushes the right way (then it is the QP's unique
+    solution). None otherwise (also when the working set's rows are dependent)."""
     aw = a[work]
-    m = aw.shape[0]
-    kkt = np.zeros((h.shape[0] + m, h.shape[0] + m))
-    kkt[:h.shape[0], :h.shape[0]] = h
-    kkt[:h.shape[0], h.shape[0]:] = aw.T
-    kkt[h.shape[0]:, :h.shape[0]] = aw
     try:
-        sol = np.linalg.solve(kkt, np.concatenate([-f, target[work]]))
+        y = solve_triangular(chol, aw.T, lower=True, check_finite=False)
+        z = solve_triangular(chol, -f, lower=True, check_finite=False)
+        lam_w = np.linalg.solve(y.T @ y, y.T @ z - target[work]) if aw.shape[0] else np.zeros(0)
     except np.linalg.LinAlgError:
         return None
-    d, lam_w = sol[:h.shape[0]], sol[h.shape[0]:]
+    d = solve_triangular(chol, z - y @ lam_w, lower=True, trans="T", check_finite=False)
+    if not np.all(np.isfinite(d)):
+        return None
     ineq = (lo != hi)[work]
     upper = (lam_prev > 0)[work]
     if np.any(ineq & upper & (lam_w < -ACTIVE)) or np.any(ineq & ~upper & (lam_w > ACTIVE)):
