@@ -17,7 +17,7 @@ the third (dependent) row would make the Jacobian rank deficient.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import casadi as ca
@@ -25,7 +25,7 @@ import numpy as np
 
 from juggling_studio.planner.timing import (
     DWELL_KNOTS, GRAVITY, K_TD, K_TO, KNOT_TIMES, N_STEPS, POST_TAKEOFF_KNOTS, PRE_TOUCHDOWN_KNOTS,
-    T_TD, TOUCHDOWN_AXIS_KNOTS, VACANT_KNOTS,
+    T_TD, TOUCHDOWN_AXIS_KNOTS, VACANT_KNOTS, Grid,
 )
 
 INF = np.inf
@@ -367,6 +367,21 @@ CONSTRAINTS: tuple[Constraint, ...] = (
 )
 
 BY_NAME = {c.name: c for c in CONSTRAINTS}
+
+
+def retimed(constraints: tuple[Constraint, ...], grid: Grid) -> tuple[Constraint, ...]:
+    """The constraints on another knot grid: the takeoff's rows at its last knot, roll-out over its dwell,
+    the limits at every knot. The vacant windows (after the takeoff, before and at the touchdown) are the
+    same on every grid. The default grid gets the very same objects (its compiled problem is unchanged)."""
+    if grid.is_default:
+        return constraints
+    windows = {(K_TO,): (grid.k_to,), DWELL_KNOTS: grid.dwell_knots, ALL_KNOTS: grid.all_knots}
+    out = []
+    for c in constraints:
+        knots = windows.get(c.knots, c.knots)
+        window = c.window.replace(f"t = {K_TO * KNOT_TIMES[1]:.2f} s", f"t = {grid.duration:.2f} s")
+        out.append(c if knots == c.knots else replace(c, knots=knots, window=window))
+    return tuple(out)
 _ALL = frozenset(BY_NAME)
 _NOVEL_CONTACT = frozenset({"premature-contact", "incoming3-vertical", "incoming3-horizontal"})
 

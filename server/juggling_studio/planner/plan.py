@@ -8,7 +8,7 @@ from typing import Callable
 
 import numpy as np
 
-from juggling_studio.planner.timing import H, N_STEPS, T_CYCLE
+from juggling_studio.planner.timing import H, T_CYCLE
 
 
 @dataclass
@@ -44,7 +44,7 @@ class Plan:
     solve_ms: float
     cost: float
     max_violation: float
-    t: np.ndarray          # (25,)
+    t: np.ndarray          # (25,) knot times (37 on the 0.72 s grid)
     q: np.ndarray          # (25, 4)
     qd: np.ndarray
     qdd: np.ndarray
@@ -59,6 +59,7 @@ class Plan:
     eval_ms: float = 0.0        # of solve_ms: the compiled derivative evaluations (the rest is IPOPT itself)
     approach: dict | None = None   # catch plans: the solver's approach check and whether it repaired the plan
     between: dict | None = None    # converged plans: the between-knots check (balls vs the funnel, between_knots.py)
+    t_end: float = T_CYCLE         # the cycle's length: 0.48 s, or a switch's 0.72 s (timing.LONG_GRID)
     records_fn: Callable[[], list[ConstraintRecord]] | None = field(default=None, repr=False)
     _records: list[ConstraintRecord] | None = field(default=None, repr=False)
 
@@ -72,20 +73,21 @@ class Plan:
 
     @property
     def duration(self) -> float:
-        return T_CYCLE
+        return self.t_end
 
     def sample_many(self, ts) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Joint q, qd, qdd at cycle times ts (exact: cubic q per step). Before 0 the start state is
         held; after the end the last acceleration is held (zero jerk) until the next plan takes over."""
         ts = np.atleast_1d(np.asarray(ts, dtype=float))
-        k = np.clip(np.floor(ts / H).astype(int), 0, N_STEPS - 1)
+        n_steps, t_end = len(self.jerk), self.t_end
+        k = np.clip(np.floor(ts / H).astype(int), 0, n_steps - 1)
         tau = np.clip(ts, 0.0, None) - k * H
         j = self.jerk[k]
-        after = ts > T_CYCLE
+        after = ts > t_end
         j = np.where(after[:, None], 0.0, j)
         # past the end: continue from the last knot with zero jerk
-        k = np.where(after, N_STEPS, k)
-        tau = np.where(after, ts - T_CYCLE, tau)
+        k = np.where(after, n_steps, k)
+        tau = np.where(after, ts - t_end, tau)
         q0, qd0, a0 = self.q[k], self.qd[k], self.qdd[k]
         t1 = tau[:, None]
         q = q0 + qd0 * t1 + a0 * t1**2 / 2 + j * t1**3 / 6

@@ -18,12 +18,12 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from juggling_studio.planner.constraints import CONSTRAINTS, N_BALL_SLOTS, Constraint, CycleContext, KnotSymbols
+from juggling_studio.planner.constraints import CONSTRAINTS, N_BALL_SLOTS, Constraint, CycleContext, KnotSymbols, retimed
 from juggling_studio.planner.hand import HandModel
-from juggling_studio.planner.timing import H, KNOT_TIMES, N_STEPS
+from juggling_studio.planner.timing import DEFAULT_GRID, H, N_STEPS, Grid
 
 NZ = 12                      # q, qd, qdd of 4 joints
-NW = N_STEPS * NZ            # 288 variables
+NW = N_STEPS * NZ            # 288 variables (of the default grid; a Problem's own: `nw`)
 P_DIR = NZ + 6 * N_BALL_SLOTS           # unit takeoff velocity (3)
 P_NOMINAL = P_DIR + 3                     # nominal joint state at the takeoff (12)
 NP = P_NOMINAL + NZ
@@ -35,7 +35,7 @@ NP = P_NOMINAL + NZ
 TAKEOFF_POSTURE_WEIGHT = 10.0
 TAKEOFF_POSTURE_SCALE = np.array([0.1] * 4 + [1.0] * 4 + [20.0] * 4)
 BLOCKS = {"q": slice(0, 4), "qd": slice(4, 8), "qdd": slice(8, 12)}
-N_DYN = N_STEPS * 8          # q and qd continuity rows
+N_DYN = N_STEPS * 8          # q and qd continuity rows (the default grid's; a Problem's own: `n_dyn`)
 
 
 @dataclass(frozen=True)
@@ -54,34 +54,39 @@ def step_cost(a: ca.SX, b: ca.SX) -> ca.SX:
 
 
 class Problem:
-    """The symbolic NLP of one hand and the index maps from constraints to rows."""
+    """The symbolic NLP of one hand on a knot grid (the 0.48 s cycle, or a switch's 0.72 s one) and the
+    index maps from constraints to rows."""
 
-    def __init__(self, hand: HandModel, constraints: tuple[Constraint, ...] = CONSTRAINTS):
+    def __init__(self, hand: HandModel, constraints: tuple[Constraint, ...] = CONSTRAINTS, grid: Grid = DEFAULT_GRID):
         self.hand = hand
-        self.constraints = constraints   # issue 12: the default problem, or it plus the limit rows
-        w = ca.SX.sym("w", NW)
+        self.grid = grid
+        self.constraints = retimed(constraints, grid)   # issue 12: the default problem, or it plus the limit rows
+        n_steps = self.n_steps = grid.n_steps
+        self.nw, self.n_dyn = n_steps * NZ, n_steps * 8
+        knot_times = grid.knot_times
+        w = ca.SX.sym("w", self.nw)
         p = ca.SX.sym("p", NP)
-        z = [p[:NZ]] + [w[NZ * (k - 1):NZ * k] for k in range(1, N_STEPS + 1)]
+        z = [p[:NZ]] + [w[NZ * (k - 1):NZ * k] for k in range(1, n_steps + 1)]
         balls = [(p[NZ + 6 * s:NZ + 6 * s + 3], p[NZ + 6 * s + 3:NZ + 6 * s + 6]) for s in range(N_BALL_SLOTS)]
         takeoff_dir = p[P_DIR:P_DIR + 3]
 
         kin = hand.kinematics
         knots: list[KnotSymbols] = []
-        for k in range(N_STEPS + 1):
+        for k in range(n_steps + 1):
             q, qd, qdd = z[k][0:4], z[k][4:8], z[k][8:12]
             out = kin(q=q, qd=qd, qdd=qdd)
-            knots.append(KnotSymbols(k, float(KNOT_TIMES[k]), q, qd, qdd, out["x"], out["xd"], out["xdd"],
+            knots.append(KnotSymbols(k, float(knot_times[k]), q, qd, qdd, out["x"], out["xd"], out["xdd"],
                                      out["e_h"], balls, takeoff_dir))
 
         dyn, cost = [], 0
-        for k in range(N_STEPS):
+        for k in range(n_steps):
             a, b = knots[k], knots[k + 1]
             jerk = (b.qdd - a.qdd) / H
             dyn.append(b.q - (a.q + H * a.qd + H**2 / 2 * a.qdd + H**3 / 6 * jerk))
             dyn.append(b.qd - (a.qd + H * a.qdd + H**2 / 2 * jerk))
             cost = cost + step_cost(a.qdd, b.qdd)
 
-        dev = (z[N_STEPS] - p[P_NOMINAL:P_NOMINAL + NZ]) / ca.DM(TAKEOFF_POSTURE_SCALE)
+        dev = (z[n_steps] - p[P_NOMINAL:P_NOMINAL + NZ]) / ca.DM(TAKEOFF_POSTURE_SCALE)
         cost = cost + TAKEOFF_POSTURE_WEIGHT * ca.dot(dev, dev)
 
         mids: dict[int, KnotSymbols] = {}
@@ -95,12 +100,12 @@ class Problem:
                 qd = a.qd + h * a.qdd + h**2 / 2 * jerk
                 qdd = (a.qdd + b.qdd) / 2
                 out = kin(q=q, qd=qd, qdd=qdd)
-                mids[k] = KnotSymbols(k, float(KNOT_TIMES[k]) + h, q, qd, qdd, out["x"], out["xd"], out["xdd"],
+                mids[k] = KnotSymbols(k, float(knot_times[k]) + h, q, qd, qdd, out["x"], out["xd"], out["xdd"],
                                       out["e_h"], balls, takeoff_dir)
             return mids[k]
 
         rows, self.blocks, self.xblocks = [], [], []
-        n = N_DYN
+        n = self.n_dyn
         for c in self.constraints:
             for k in c.knots:
                 if c.kind == "x":
@@ -135,10 +140,10 @@ class Problem:
         other rows (-inf, inf)."""
         lbg = np.full(self.ng, -np.inf)
         ubg = np.full(self.ng, np.inf)
-        lbg[:N_DYN] = 0.0
-        ubg[:N_DYN] = 0.0
-        lbx = np.full(NW, -np.inf)
-        ubx = np.full(NW, np.inf)
+        lbg[:self.n_dyn] = 0.0
+        ubg[:self.n_dyn] = 0.0
+        lbx = np.full(self.nw, -np.inf)
+        ubx = np.full(self.nw, np.inf)
         for blocks, lo, hi in ((self.blocks, lbg, ubg), (self.xblocks, lbx, ubx)):
             for b in blocks:
                 if b.constraint.name not in enforced:

@@ -28,10 +28,10 @@ from juggling_studio.planner.constraints import (
 from juggling_studio.planner.compile import build_in_background, compiled_library, library_path, note_ready
 from juggling_studio.planner.hand import HandModel, from_robot
 from juggling_studio.planner.plan import ConstraintRecord, Plan
-from juggling_studio.planner.problem import BLOCKS, N_DYN, NP, NW, NZ, P_DIR, P_NOMINAL, Problem
+from juggling_studio.planner.problem import BLOCKS, NP, NZ, P_DIR, P_NOMINAL, Problem
 from juggling_studio.planner.sqp import Sqp
 from juggling_studio.planner.timing import (
-    ALL_THROWS, BEAT, GRAVITY, H, K_TD, KNOT_TIMES, N_STEPS, THROW_HEIGHTS, T_TD, VACANT_KNOTS,
+    ALL_THROWS, BEAT, DEFAULT_GRID, GRAVITY, H, K_TD, KNOT_TIMES, THROW_HEIGHTS, T_TD, VACANT_KNOTS, Grid,
 )
 from juggling_studio.paths import cache_dir
 from juggling_studio.robot.switches import crossing_geometry_key
@@ -119,8 +119,10 @@ class Planner:
     """One hand's planner: the compiled solver, the LQ guess and the warm-start library."""
 
     def __init__(self, side: str, hand: HandModel | None = None, compiled: bool | str | None = None,
-                 extra_constraints: tuple = ()):
-        """compiled: "wait" (or True) loads the compiled library, compiling it first if needed;
+                 extra_constraints: tuple = (), grid: Grid = DEFAULT_GRID):
+        """grid: the knot grid of the cycles it plans (timing.LONG_GRID: a switch's 0.72 s cycle, its own
+        compiled solver and library, whose triples are solved from the LQ guess on first use and saved).
+        compiled: "wait" (or True) loads the compiled library, compiling it first if needed;
         "never" (or False) solves SX-evaluated; "background" loads the library if it is on disk, else
         solves SX-evaluated at once while it compiles in the background, then switches to it (a fresh
         machine juggles within seconds instead of after a minute of gcc). None: `compile_mode()`."""
@@ -138,10 +140,11 @@ class Planner:
             for throw in THROW_HEIGHTS:
                 self.hand.q_touchdown[throw], self.hand.q_takeoff[throw]
         # issue 12: optional constraints (dynamics_constraints.limit_constraints) make a separate problem
-        self.problem = Problem(self.hand, CONSTRAINTS + tuple(extra_constraints))
+        self.problem = Problem(self.hand, CONSTRAINTS + tuple(extra_constraints), grid)
         self._names = frozenset(c.name for c in self.problem.constraints)
         nlp = self.problem.nlp()
-        self._name = name = f"planner_{side}" + ("_limits" if extra_constraints else "")
+        self._name = name = (f"planner_{side}" + ("_limits" if extra_constraints else "")
+                             + ("" if grid.is_default else f"_k{grid.n_steps}"))
         self._lock = threading.Lock()
         if mode == "wait" or (mode == "background" and library_path(name, "ipopt", nlp).exists()):
             self._set_solvers(compiled_library(name, "ipopt", nlp, IPOPT_OPTS))
@@ -159,7 +162,7 @@ class Planner:
         # Not under limit constraints: most triples are beyond the motors there (docs/robot.md), so the
         # build was 422 long failing solves inside the first refused cycle (`run 423 --torque-limits` sat
         # in it for minutes), and it left later runs a different warm-start library than the first had
-        self.auto_library = hand is None and not extra_constraints
+        self.auto_library = hand is None and not extra_constraints and grid.is_default
         self._load_library()
 
     def _set_solvers(self, library) -> None:
@@ -257,6 +260,8 @@ class Planner:
         lbg, ubg, lbx, ubx = self.problem.bounds(ctx, enforced)
         lbg = between_knots.tightened(self.problem, lbg)   # a between-knots repair's (9) bounds, if any
         key = (req.prev_throw, inc or 0, req.next_throw, req.preset, tuple(sorted(req.disabled)))
+        if warm == "auto" and key not in self.library and not self.problem.grid.is_default:
+            self._seed_triple(req, inc)   # the long cycle's library: each triple once, from its nominal start
         total_ms, cpu_ms, eval_ms, attempts = 0.0, 0.0, 0.0, 0
         start = self.library.get(key) if warm != "lq" else None
         if start is None and warm != "lq":   # the same triple under another preset: closer than LQ
@@ -346,6 +351,27 @@ class Planner:
                 plan = self._repair(req, plan)
         plan = between_knots.check_and_repair(self, req, plan)   # every ball vs the funnel between knots
         return plan
+
+    def _seed_triple(self, req: CycleRequest, inc) -> None:
+        """Solve a triple from its nominal start (the previous throw's ideal takeoff, the incoming ball on its
+        nominal arc, no other balls) from the LQ guess and save it as the library's warm start; a run goes on
+        as if it had loaded it (its own solution is not among the recent ones)."""
+        from juggling_studio.robot import switches
+        from juggling_studio.siteswap.timing import Timing
+
+        arc = None
+        if inc:
+            thrower = switches.thrower_side(self.side, inc)
+            arc = BallArc(T_TD - Timing().flight_time(throw_height(inc)), switches.takeoff_pos(thrower, inc),
+                          switches.takeoff_velocity(thrower, inc))
+        q0, qd0, qdd0 = self.nominal_start(req.prev_throw)
+        recent, self.recent = self.recent, {}
+        try:
+            self.plan(CycleRequest(self.side, q0, qd0, qdd0, req.prev_throw, req.next_throw, arc, [],
+                                   preset=req.preset, disabled=req.disabled, incoming_throw=inc or None), warm="lq")
+        finally:
+            self.recent = recent
+        self.save_library()
 
     def _nearest_recent(self, key: tuple, z0: np.ndarray) -> _Solution | None:
         """Of the triple's last RECENT_KEPT solutions, the one solved from the start state nearest this
@@ -440,14 +466,15 @@ class Planner:
     def _make_plan(self, req, ctx, inc, enforced, p, w, evaluated, stats, ms, viol, ok, how, attempts) -> Plan:
         g, x, xd, xdd, e, cost = evaluated
         g = g.ravel()
-        zs = np.vstack([p[:NZ], w.reshape(N_STEPS, NZ)])
+        grid = self.problem.grid
+        zs = np.vstack([p[:NZ], w.reshape(grid.n_steps, NZ)])
         q, qd, qdd = zs[:, BLOCKS["q"]], zs[:, BLOCKS["qd"]], zs[:, BLOCKS["qdd"]]
         return Plan(
             side=self.side, prev_throw=req.prev_throw, incoming_throw=inc, next_throw=req.next_throw,
             preset=req.preset, success=bool(ok), status=str(stats["return_status"]),
             iterations=int(stats.get("iter_count", -1)), solve_ms=ms, cost=float(cost.ravel()[0]), max_violation=viol,
-            t=KNOT_TIMES.copy(), q=q, qd=qd, qdd=qdd, jerk=np.diff(qdd, axis=0) / H,
-            x=x, xd=xd, xdd=xdd, e_h=e, warm_start=how, attempts=attempts,
+            t=grid.knot_times.copy(), q=q, qd=qd, qdd=qdd, jerk=np.diff(qdd, axis=0) / H,
+            x=x, xd=xd, xdd=xdd, e_h=e, warm_start=how, attempts=attempts, t_end=grid.duration,
             records_fn=lambda: self._records(ctx, enforced, g, w),
         )
 
@@ -616,22 +643,24 @@ class _LQGuess:
         self._term: dict[int, tuple] = {}
         self._term_at: dict[tuple, tuple] = {}   # placed throws (planner/avoidance.py)
         w, p = problem.w, problem.p
+        nw, n_steps = problem.nw, problem.n_steps
         z0 = p[:NZ]
         self.hess = np.asarray(ca.evalf(ca.hessian(problem.f, w)[0]))
         grad = ca.gradient(problem.f, w)
-        dyn = problem.g[:N_DYN]
-        self._grad_expr = ca.substitute(grad, w, ca.DM.zeros(NW))
-        self._dyn_expr = ca.substitute(dyn, w, ca.DM.zeros(NW))
+        dyn = problem.g[:problem.n_dyn]
+        self._grad_expr = ca.substitute(grad, w, ca.DM.zeros(nw))
+        self._dyn_expr = ca.substitute(dyn, w, ca.DM.zeros(nw))
+        self._nw = nw
         self._z0, self._shift = z0, None
         self._grad0 = ca.Function("grad0", [p], [self._grad_expr])
         self._dyn0 = ca.Function("dyn0", [p], [self._dyn_expr])
         a_dyn = np.asarray(ca.evalf(ca.jacobian(dyn, w)))
         self._kkt = {}
         for catches in (False, True):
-            sel = [NZ * (N_STEPS - 1) + i for i in range(NZ)]
+            sel = [NZ * (n_steps - 1) + i for i in range(NZ)]
             if catches:
                 sel += [NZ * (K_TD - 1) + i for i in range(4)]
-            a_sel = np.zeros((len(sel), NW))
+            a_sel = np.zeros((len(sel), nw))
             a_sel[np.arange(len(sel)), sel] = 1.0
             a = np.vstack([a_dyn, a_sel])
             kkt = np.block([[self.hess, a.T], [a, np.zeros((a.shape[0], a.shape[0]))]])
@@ -653,7 +682,7 @@ class _LQGuess:
             grad_map = np.asarray(ca.evalf(ca.jacobian(self._grad_expr, self._z0)))
             dyn_map = np.asarray(ca.evalf(ca.jacobian(self._dyn_expr, self._z0)))
             rhs = np.vstack([-grad_map, -dyn_map, np.zeros((m - dyn_map.shape[0], NZ))])
-            self._shift = (inv @ rhs)[:NW]
+            self._shift = (inv @ rhs)[:self._nw]
         return self._shift @ dz0
 
     def terminal(self, hand: HandModel, throw: int):
@@ -677,7 +706,7 @@ class _LQGuess:
             rhs.append(np.asarray(hand.q_touchdown[ctx.incoming_throw], float))
         inv, m = self._kkt[ctx.catches]
         b = np.concatenate([-np.asarray(self._grad0(p)).ravel(), *rhs])
-        return (inv @ b)[:NW]
+        return (inv @ b)[:self._nw]
 
 
 def _takeoff_rates(hand: HandModel, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

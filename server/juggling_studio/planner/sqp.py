@@ -27,8 +27,7 @@ import daqp
 import numpy as np
 import scipy.sparse as sp
 
-from juggling_studio.planner.problem import N_DYN, NW, NZ, Problem
-from juggling_studio.planner.timing import N_STEPS
+from juggling_studio.planner.problem import NZ, Problem
 
 MAX_ITER = 10
 MAX_ITER_CONVERGING = 24    # iterations allowed while the steps still shrink (contracting, not wandering)
@@ -84,17 +83,18 @@ class Condensed:
 
     def __init__(self, problem: Problem):
         w, p = problem.w, problem.p
-        dyn = problem.g[:N_DYN]
+        dyn = problem.g[:problem.n_dyn]
         a = np.asarray(ca.evalf(ca.jacobian(dyn, w)))
         b = np.asarray(ca.evalf(ca.jacobian(dyn, p)))[:, :NZ]
-        self.uidx = np.array([NZ * k + 8 + j for k in range(N_STEPS) for j in range(4)])   # qdd, knots 1..24
-        self.yidx = np.setdiff1d(np.arange(NW), self.uidx)                                  # q, qd
+        self.nw = problem.nw
+        self.uidx = np.array([NZ * k + 8 + j for k in range(problem.n_steps) for j in range(4)])   # qdd, knots 1..
+        self.yidx = np.setdiff1d(np.arange(self.nw), self.uidx)                                  # q, qd
         a_y = a[:, self.yidx]
         self.ay_inv_t = np.linalg.inv(a_y).T
-        s = np.zeros((NW, len(self.uidx)))
+        s = np.zeros((self.nw, len(self.uidx)))
         s[self.uidx, np.arange(len(self.uidx))] = 1.0
         s[self.yidx] = -np.linalg.solve(a_y, a[:, self.uidx])
-        t = np.zeros((NW, NZ))
+        t = np.zeros((self.nw, NZ))
         t[self.yidx] = -np.linalg.solve(a_y, b)
         self.S, self.St, self.T = s, np.ascontiguousarray(s.T), t
         self.hf_u = s.T @ np.asarray(ca.evalf(ca.hessian(problem.f, w)[0])) @ s
@@ -108,7 +108,7 @@ class Sqp:
 
     def __init__(self, problem: Problem, nlpsol: ca.Function):
         self.c = Condensed(problem)
-        self.ng = problem.ng
+        self.ng, self.n_dyn, self.nw = problem.ng, problem.n_dyn, problem.nw
         self.set_solver(nlpsol)
 
     def set_solver(self, nlpsol: ca.Function) -> None:
@@ -117,34 +117,34 @@ class Sqp:
         self._jac, self._hess = _Buffered(jac), _Buffered(hess)
         self._grad = _Buffered(nlpsol.get_function("nlp_grad_f"))
         jr, jc = (np.asarray(v) for v in jac.sparsity_out(1).get_triplet())
-        task = jr >= N_DYN
-        self._j_sel, self._j_rows, self._j_cols = np.flatnonzero(task), jr[task] - N_DYN, jc[task]
+        task = jr >= self.n_dyn
+        self._j_sel, self._j_rows, self._j_cols = np.flatnonzero(task), jr[task] - self.n_dyn, jc[task]
         self._h_rows, self._h_cols = (np.asarray(v) for v in hess.sparsity_out(0).get_triplet())
         # the task rows' Jacobian as a CSR matrix of fixed structure: each call only refills its data
         n = len(self._j_sel)
         order = sp.csr_matrix((np.arange(1, n + 1, dtype=float), (self._j_rows, self._j_cols)),
-                              shape=(self.ng - N_DYN, NW))
+                              shape=(self.ng - self.n_dyn, self.nw))
         self._j_perm = self._j_sel[order.data.astype(int) - 1]
         self._jt = order
 
     def _jacobian(self, w: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, sp.csr_matrix]:
         g, jnz = self._jac(w, p)
         self._jt.data = jnz[self._j_perm]
-        return g[N_DYN:].copy(), self._jt
+        return g[self.n_dyn:].copy(), self._jt
 
     def _hessian_u(self, w: np.ndarray, p: np.ndarray, lam_t: np.ndarray) -> np.ndarray:
         """The cost's condensed Hessian plus S^T H_c S, H_c the task rows' curvature (nlp_hess_l with no
         cost term, upper triangle); only the rows of w where H_c is not zero take part (the knots with
         active curved rows: ~a third)."""
         lam = np.zeros(self.ng)
-        lam[N_DYN:] = lam_t
+        lam[self.n_dyn:] = lam_t
         (hnz,) = self._hess(w, p, np.zeros(1), lam)
         nz = hnz != 0.0
         r, c, v = self._h_rows[nz], self._h_cols[nz], hnz[nz]
         idx = np.unique(np.concatenate([r, c]))
         if len(idx) == 0:
             return self.c.hf_u
-        pos = np.full(NW, -1)
+        pos = np.full(self.nw, -1)
         pos[idx] = np.arange(len(idx))
         h = np.zeros((len(idx), len(idx)))
         h[pos[c], pos[r]] = v
@@ -158,7 +158,7 @@ class Sqp:
         self.why, self.trace = "", []   # diagnostics of the last solve: why it gave up, |step|, violation
         lbg, ubg, lbx, ubx = bounds
         z0 = p[:NZ]
-        lbt, ubt = lbg[N_DYN:], ubg[N_DYN:]
+        lbt, ubt = lbg[self.n_dyn:], ubg[self.n_dyn:]
         rows = np.flatnonzero(np.isfinite(lbt) | np.isfinite(ubt))
         # variable bounds of any w component (q and qd limits; a preset may bound others) as rows S[i] u
         yrows = np.flatnonzero(np.isfinite(lbx) | np.isfinite(ubx))
@@ -168,7 +168,7 @@ class Sqp:
         a[nr:] = c.S[yrows]
         rho0 = 0
         u = w0[c.uidx].copy()
-        lam_t = np.zeros(len(lbt)) if lam_g0 is None else lam_g0[N_DYN:].copy()
+        lam_t = np.zeros(len(lbt)) if lam_g0 is None else lam_g0[self.n_dyn:].copy()
         lam_q = np.concatenate([lam_t[rows], np.zeros(len(yrows)) if lam_x0 is None else lam_x0[yrows]])
         for it in range(MAX_ITER_CONVERGING):
             if it >= MAX_ITER and not _contracting(self.trace):
@@ -230,7 +230,7 @@ class Sqp:
         """Lifted multipliers: the task rows' from the QP, the dynamics' from stationarity in (q, qd)."""
         c = self.c
         w = c.w_of(u, p[:NZ])
-        lam_x = np.zeros(NW)
+        lam_x = np.zeros(self.nw)
         lam_x[yrows] = lam_y
         _, jt = self._jacobian(w, p)
         r = self._grad(w, p)[1] + jt.T @ lam_t + lam_x

@@ -3,6 +3,8 @@ the next takeoff at knot 24, 0.02 s apart. Every constraint window is a set of t
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from juggling_studio.siteswap.combinations import VANILLA_ROBOT_THROWS
@@ -35,6 +37,48 @@ PRE_TOUCHDOWN_KNOTS = (K_TD - 2, K_TD - 1)        # [t_TD - 0.04, t_TD)
 TOUCHDOWN_AXIS_KNOTS = (K_TD - 2, K_TD - 1, K_TD)  # [t_TD - 0.04, t_TD]
 VACANT_KNOTS = tuple(range(1, K_TD))              # (t_TO, t_TD): knot 0 is given, knot 12 is the catch
 DWELL_KNOTS = tuple(range(K_TD, K_TO))            # [t_TD, t_TO): at t_TO the hand accelerates at g
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A cycle's knot grid: takeoff at knot 0, touchdown at `k_td`, the next takeoff at `n_steps`, H apart.
+    The default is the 0.48 s cycle above (its windows are the module's constants); the 0.72 s cycle of a
+    switch between the notations (sim/between.py) is 36 steps: vacant time as usual, the ball held 0.48 s."""
+
+    n_steps: int = N_STEPS
+
+    @property
+    def k_td(self) -> int:   # every cycle catches 0.24 s in: the vacant windows above hold on every grid
+        return K_TD
+
+    @property
+    def k_to(self) -> int:
+        return self.n_steps
+
+    @property
+    def duration(self) -> float:
+        return T_CYCLE if self.n_steps == N_STEPS else self.n_steps * H
+
+    @property
+    def knot_times(self) -> np.ndarray:
+        return KNOT_TIMES if self.n_steps == N_STEPS else np.arange(self.n_steps + 1) * H
+
+    @property
+    def dwell_knots(self) -> tuple[int, ...]:
+        return tuple(range(self.k_td, self.k_to))
+
+    @property
+    def all_knots(self) -> tuple[int, ...]:
+        return tuple(range(1, self.n_steps + 1))
+
+    @property
+    def is_default(self) -> bool:
+        return self == DEFAULT_GRID
+
+
+DEFAULT_GRID = Grid()
+LONG_GRID = Grid(n_steps=36)   # 0.72 s: a switch's left-hand cycle (touchdown at 0.24 s, held 0.48 s)
+assert abs(LONG_GRID.duration - 1.5 * T_CYCLE) < 1e-12
 
 
 def ballistic(p: np.ndarray, v: np.ndarray, t0: float, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
