@@ -168,3 +168,79 @@ def test_cycles_next_to_a_switch_solve(planners: dict, side: str, prev, thrower:
     np.testing.assert_allclose(plan.xd[-1], switches.takeoff_velocity(side, nxt), atol=1e-6)
     # and caught the ball where its arc is at t = 0.24 s
     np.testing.assert_allclose(plan.x[12], arc.at(TIMING.beat)[0], atol=1e-6)
+
+
+# ---- the 0.72 s cycle of a switch (its own 36-knot compiled solver, from the LQ guess) ----------------------
+@pytest.mark.parametrize("prev", [5, "5s"])   # 4 -> (4,4): after the left's vanilla 5; (4,4) -> 4: its straight 5
+def test_the_long_cycle_holds_its_ball_and_throws(prev) -> None:
+    from juggling_studio.planner import BallArc, CycleRequest, Planner
+    from juggling_studio.planner.timing import LONG_GRID, T_CYCLE
+    from juggling_studio.robot import switches
+
+    planner = Planner("left", grid=LONG_GRID)
+    default = Planner("left")
+    assert planner._name != default._name and planner._library_key != default._library_key   # its own cache
+    flight = TIMING.flight_time(4)
+    arc = BallArc(TIMING.beat - flight, switches.takeoff_pos("left", 4), switches.takeoff_velocity("left", 4))
+    q0, qd0, qdd0 = planner.nominal_start(prev)
+    plan = planner.plan(CycleRequest(side="left", q0=q0, qd0=qd0, qdd0=qdd0, prev_throw=prev, next_throw=4,
+                                     incoming=arc, incoming_throw=4), warm="lq")
+    assert plan.success and plan.max_violation <= 1e-6, (plan.status, plan.max_violation)
+    assert len(plan.t) == 37 and plan.duration == pytest.approx(1.5 * T_CYCLE)
+    np.testing.assert_allclose(plan.x[12], arc.at(TIMING.beat)[0], atol=1e-6)   # caught 0.24 s in
+    np.testing.assert_allclose(plan.x[36], switches.takeoff_pos("left", 4), atol=1e-6)   # thrown at 0.72 s
+    np.testing.assert_allclose(plan.xd[36], switches.takeoff_velocity("left", 4), atol=1e-6)
+    rollout = plan.record("roll-out")
+    assert rollout.steps == list(range(12, 36)) and min(rollout.margins) >= -1e-6   # held in the funnel 0.48 s
+    q_end, _, _ = plan.sample(plan.duration)
+    np.testing.assert_allclose(q_end, plan.q[-1], atol=1e-12)
+
+
+# ---- the flight: 4 -> (4,4) -> 4 in MuJoCo with the real planners -----------------------------------------
+def test_four_to_sync_and_back_is_juggled() -> None:
+    """Through two switches and into the 4 again with no drop: every catch is a ball the physics put in the
+    funnel, each switch's long cycle planned on the 0.72 s grid, the held ball caught 0.24 s into it."""
+    from juggling_studio.sim.juggler import Juggler
+
+    juggler = Juggler(sync=True)
+    juggler.start_stream(lambda: BetweenThrowStream(["4", "(4,4)"], 8), "4 <-> (4,4)")
+    tl = juggler.timeline
+    assert isinstance(tl, BetweenTimeline) and tl.switches is juggler.stream.switches
+    events = []
+
+    def going() -> bool:
+        events.extend(juggler.poll_events())
+        return len(tl.switches) < 2 or juggler.beat < tl.switches[1] + 12
+
+    juggler.run_until(going)
+    events.extend(juggler.poll_events())
+    assert not juggler.drops, juggler.drops
+    forward, back = tl.switches[:2]
+    catches = [e for e in events if e.kind == "catch"]
+    assert len(catches) == juggler.catches >= 25   # (slot 33: 4 balls from slot 4 on, less the hole)
+    thrown = {e.beat: e.throw for e in events if e.kind == "throw"}
+    assert thrown[forward] == 5 and thrown[forward + 1] == "4x" and thrown[back] == "5s"
+    assert forward + 2 not in thrown   # the hole: no takeoff
+    # each long cycle ends in a takeoff of a ball it caught: the held ball, caught at the slot after it
+    caught_at = {e.beat: e for e in catches}
+    for switch in (forward, back):
+        nxt = tl.next_takeoff(switch)
+        assert tl.time(nxt) - tl.time(switch) == pytest.approx(0.72)
+        assert caught_at[nxt].hand == "left"
+    long_plans = juggler.long_planners["left"].recent
+    assert {k[:3] for k in long_plans} == {(5, 4, 4), ("5s", 4, 4)}
+
+
+def test_runs_take_a_between_of_both_notations() -> None:
+    from juggling_studio.sim.runs import RunConfig, RunConfigError, check_config, make_stream_factory
+
+    config = RunConfig(kind="between", patterns=("4", "(4,4)"))
+    assert config.between_notations and config.is_sync
+    stream = make_stream_factory(config, check_config(config))()
+    assert isinstance(stream, BetweenThrowStream) and not stream.sync   # starts in the 4
+    with pytest.raises(RunConfigError, match="ground state"):
+        check_config(RunConfig(kind="between", patterns=("5", "(6,4)")))
+    with pytest.raises(RunConfigError, match="torque limits"):
+        check_config(RunConfig(kind="between", patterns=("4", "(4,4)"), torque_limits=True))
+    with pytest.raises(RunConfigError, match="share a notation"):   # a sequence of both: only between flies it
+        check_config(RunConfig(kind="sequence", patterns=("4", "(4,4)", "4")))

@@ -123,3 +123,19 @@ def test_a_killed_run_resumes_from_its_last_checkpoint(tmp_path, straight) -> No
     again = subprocess.run([sys.executable, "-m", "juggling_studio", "run", "--resume", run_id, "--no-progress"],
                            env=env, capture_output=True, text=True, timeout=120)
     assert again.returncode == 2 and "has ended" in again.stderr and "Traceback" not in again.stderr
+
+
+def test_a_run_between_the_notations_resumes_past_its_switches() -> None:
+    """4 <-> (4,4) stopped after its first switch (the 0.72 s cycle's planner in the checkpoint) and resumed
+    through the next three: the state of the straight run (the stream rebuilt with its switches)."""
+    config = RunConfig(kind="between", patterns=("4", "(4,4)"), catches=40)
+    straight = execute_run(config, write=False)
+    progress, stop = _stop_at(20)
+    first = execute_run(config, write=False, run_id="between-a", checkpoint_every=10, progress=progress,
+                        should_stop=stop)
+    assert first.stopped and first.catches == 20
+    assert "left" in read_checkpoint(checkpoint_path("between-a"))["session"]["long_planners"]
+    resumed = resume_run("between-a", write=False)
+    assert resumed.catches == straight.catches == 40 and resumed.drops == straight.drops == 0
+    assert resumed.extra["final_state_sha256"] == straight.extra["final_state_sha256"]
+    assert resumed.deterministic_part() == straight.deterministic_part()

@@ -41,8 +41,10 @@ from juggling_studio.siteswap.throws import (
     CROSSING_EVENS, STRAIGHT_ODDS, RobotThrow, throw_crosses, throw_height, throw_order,
 )
 from juggling_studio.siteswap.transitions import transition
+from juggling_studio.siteswap.timing import Timing
 from juggling_studio.sim.schedule import EXCLUDED, MAX_HEIGHT
 from juggling_studio.sim.sync_schedule import SYNC_MAX_HEIGHT, pair_slots, right_heavy_ground
+from juggling_studio.sim.timeline import BetweenTimeline
 
 LOOKAHEAD = 2 * MAX_HEIGHT + 4   # slots decided before they are handed out (> any flight plus the commit)
 MAX_BALLS = 4                    # from the ground state a fifth ball would reach the left hand at a takeoff
@@ -195,6 +197,10 @@ class BetweenThrowStream:
         raise SiteswapError("a run between the notations follows its two patterns; start a new run for another")
 
     request_state = request_pattern
+
+    def timeline(self, timing: Timing, steps_per_beat: int) -> BetweenTimeline:
+        """The session's timeline: its switches are the ones this stream decides (the juggler asks for it)."""
+        return BetweenTimeline(timing, steps_per_beat, self.sync, self.switches)
 
     # ---- the generator: one throw per slot, from slot 0 ------------------------------------------
     def _generate(self) -> Iterator[RobotThrow]:

@@ -93,10 +93,9 @@ def capture(juggler: Any) -> dict[str, Any]:
     m, d = juggler.model, juggler.data
     state = np.empty(mujoco.mj_stateSize(m, STATE_SPEC))
     mujoco.mj_getState(m, d, state, STATE_SPEC)
-    planners = {}
-    for side, planner in juggler.planners.items():
-        planners[side] = {name: getattr(planner, name) for name in ("library", "recent", "auto_library")
-                          if hasattr(planner, name)}
+    planners = {side: _planner_fields(planner) for side, planner in juggler.planners.items()}
+    # a switch's 0.72 s cycle planners (between the notations), once they have planned
+    long = {side: _planner_fields(planner) for side, planner in getattr(juggler, "long_planners", {}).items()}
     return {
         "physics": state,
         "ball_count": juggler.stream.balls,
@@ -107,6 +106,7 @@ def capture(juggler: Any) -> dict[str, Any]:
         "max_tracking_error": juggler.controller.max_error,
         "encounters": juggler.encounters.state(),
         "planners": planners,
+        **({"long_planners": long} if long else {}),
         "world": juggler.world.state(),  # the tracker's filters, frames and noise generator (sim/world.py)
         **({"placer": juggler.placer.state()} if juggler.placer is not None else {}),  # ball-ball avoidance
     }
@@ -134,12 +134,23 @@ def restore(juggler: Any, saved: dict[str, Any]) -> None:
     juggler._events.clear()
     juggler.plans = {}  # the plans themselves are display only; the references drive the arms
     for side, fields in saved["planners"].items():
-        planner = juggler.planners[side]
-        if "library" in fields:
-            planner.library = fields["library"]  # (the setter forgets the recent solutions: set them after)
-        for name in ("recent", "auto_library"):
-            if name in fields:
-                setattr(planner, name, fields[name])
+        _restore_planner(juggler.planners[side], fields)
+    for side, fields in saved.get("long_planners", {}).items():
+        if side not in juggler.long_planners:
+            juggler.long_planners[side] = juggler._long_factory(side)
+        _restore_planner(juggler.long_planners[side], fields)
+
+
+def _planner_fields(planner: Any) -> dict[str, Any]:
+    return {name: getattr(planner, name) for name in ("library", "recent", "auto_library") if hasattr(planner, name)}
+
+
+def _restore_planner(planner: Any, fields: dict[str, Any]) -> None:
+    if "library" in fields:
+        planner.library = fields["library"]  # (the setter forgets the recent solutions: set them after)
+    for name in ("recent", "auto_library"):
+        if name in fields:
+            setattr(planner, name, fields[name])
 
 
 # ---------------------------------------------------------------------------------------------- files

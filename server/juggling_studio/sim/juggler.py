@@ -140,6 +140,22 @@ def default_planner_factory(preset: str, compiled: str | None = None, sync: bool
     return make
 
 
+def long_cycle_planner(side: str, preset: str) -> Any:
+    """The planner of a switch's 0.72 s cycle (planner.timing.LONG_GRID), one per hand and thread, its library
+    reset to the snapshot it was built with (as `default_planner_factory` does): its triples are solved from the
+    LQ guess on first use and saved, so a run is the same whether it found them on disk or made them."""
+    from juggling_studio.planner.solver import Planner
+    from juggling_studio.planner.timing import LONG_GRID
+
+    key = (side, threading.get_ident(), "long", None)
+    if key not in _PLANNERS:
+        planner = Planner(side, grid=LONG_GRID)
+        _PLANNERS[key] = (planner, dict(planner.library))
+    planner, snapshot = _PLANNERS[key]
+    planner.library = dict(snapshot)
+    return planner
+
+
 class Juggler:
     """One juggling session on one MuJoCo scene. Thread-safe: every public method takes the lock."""
 
@@ -174,6 +190,8 @@ class Juggler:
         self.timeline = VanillaTimeline(TIMING, self.spb)   # the session's (_begin): sync or vanilla
         factory = planner_factory or default_planner_factory(preset, sync=sync)
         self.planners = {s: factory(s) for s in SIDES}
+        self.long_planners: dict[str, Any] = {}   # a switch's 0.72 s cycles (made on first use)
+        self._long_factory: Callable[[str], Any] = lambda side: long_cycle_planner(side, preset)
         self.lock = threading.RLock()
         self.encounters = BallEncounters(self.contact_maps, [], ball_collisions)
         self.avoid = places_throws(preset, self.disabled)  # ball-ball avoidance: throws placed (planner/avoidance.py)
@@ -348,7 +366,9 @@ class Juggler:
         if sync and self.avoid:
             raise ValueError("ball-clearance (the avoidance of presets '...+avoid') places the throws of vanilla "
                              "patterns only: juggle a sync pattern with a preset without it, e.g. 'full'")
-        self.timeline = timeline_for(sync, TIMING, self.spb)
+        # a stream between the notations has its own timeline (sim/between.py: switches it decides)
+        own = getattr(stream, "timeline", None)
+        self.timeline = own(TIMING, self.spb) if own is not None else timeline_for(sync, TIMING, self.spb)
         self.throws: dict[int, int | str] = {k: stream.next_throw() for k in range(3)}
         # the virtual past before t = 0 (start.virtual_past): ball j is due (thrown next) at beat j,
         # thrown at a virtual beat < 0 with a throw the arms can make (never the 1-ball cascade's 1);
@@ -516,8 +536,9 @@ class Juggler:
 
     # ------------------------------------------------------------------ planning
     def _plan(self, side: str, q0, qd0, qdd0, prev: int, nxt: int, incoming, inc_throw: int | None,
-              others: list, beat: int) -> PlanLike:
-        """Plan the cycle of `side` that ends with the takeoff of `beat` (throw `nxt`)."""
+              others: list, beat: int, long: bool = False) -> PlanLike:
+        """Plan the cycle of `side` that ends with the takeoff of `beat` (throw `nxt`); `long`: a switch's
+        0.72 s cycle, planned by the long-cycle planner."""
         from juggling_studio.planner import BallArc, CycleRequest  # the planner package is heavy: load on use
 
         arc = BallArc(0.0, incoming[0], incoming[1]) if incoming is not None else None
@@ -533,7 +554,9 @@ class Juggler:
                            disabled=self.disabled, **extra)
         t0 = time.perf_counter()
         try:
-            plan = self.planners[side].plan(req)
+            if long and side not in self.long_planners:
+                self.long_planners[side] = self._long_factory(side)
+            plan = (self.long_planners if long else self.planners)[side].plan(req)
         finally:
             self._last_plan_wall = time.perf_counter() - t0
             self.plan_wall += self._last_plan_wall
@@ -550,7 +573,8 @@ class Juggler:
 
     def _set_reference(self, side: str, plan: PlanLike, start_step: int, q_before: np.ndarray | None) -> None:
         """Sample the whole cycle once on the step grid (see controller.discrete_reference)."""
-        n = 2 * self.spb + self.world.extra_steps  # with a planning latency: the plan past its end too
+        # the cycle's steps (0.48 s, or a switch's 0.72 s), with a planning latency the plan past its end too
+        n = int(round(getattr(plan, "duration", TIMING.t_cycle) / self.h)) + self.world.extra_steps
         ts = np.arange(-1, n + 1) * self.h
         q, _, _ = plan.sample_many(ts)
         q0, qd0, qdd0 = plan.sample_many(np.array([0.0]))
@@ -607,8 +631,10 @@ class Juggler:
         side = hand_of_beat(k)
         other = "left" if side == "right" else "right"
         now = self.time
-        ball = self.due.pop(k, None)
         a = self.throws.pop(k)
+        if self.timeline.is_hole(k):   # no takeoff here (a switch to sync): the hand is mid-cycle, holding
+            return None
+        ball = self.due.pop(k, None)
         if ball is not None:
             fl = self.flights[ball]
             p, _ = self._ball_state(ball)
@@ -652,19 +678,25 @@ class Juggler:
         return ball
 
     def _plan_next(self, k: int, ball: int | None, beside: list[int]) -> None:
-        """Slot k's hand plans its next cycle (to slot k + 2) from its measured state; `beside`: the balls
-        the other hand released at this instant (sync), which its plan must keep clear of too."""
+        """Slot k's hand plans its next cycle (to its next takeoff: slot k + 2, or k + 4 over a switch's hole)
+        from its measured state; `beside`: the balls the other hand released at this instant (sync), which its
+        plan must keep clear of too."""
+        if self.timeline.is_hole(k):
+            return
         side = hand_of_beat(k)
         now = self.time
         a = self.flights[ball].throw if ball is not None else 0
         self._measure_launches(k, now)
-        # commit the throw two beats ahead: the hand plans for it now
-        if k + 2 not in self.throws:  # (the start commits beats 0..2 at once)
-            self.throws[k + 2] = self.stream.next_throw()  # type: ignore[union-attr]
+        # commit the throws up to the hand's next takeoff (two beats ahead): the hand plans for it now
+        # (the stream hands out one throw per slot, from slot 0: the start commits slots 0..2 at once, and in sync
+        # the other slot of this instant is already thrown)
+        nt = self.timeline.next_takeoff(k)
+        for j in range(self.stream.handed_out, nt + 1):  # type: ignore[union-attr]
+            self.throws[j] = self.stream.next_throw()  # type: ignore[union-attr]
             if self.placer is not None:
-                self.placer.place(k + 2, self.throws[k + 2])
-        nxt = self.throws[k + 2]
-        inc_ball = self.due.get(k + 2)
+                self.placer.place(j, self.throws[j])
+        nxt = self.throws[nt]
+        inc_ball = self.due.get(nt)
         incoming = self._ball_state(inc_ball) if inc_ball is not None else None
         inc_throw = self.flights[inc_ball].throw if inc_ball is not None else None
         if incoming is not None:
@@ -693,8 +725,9 @@ class Juggler:
         self.stats.combo(a, inc_throw or 0, nxt)
         culprit = inc_ball if inc_ball is not None else ball
         try:
+            long = self.timeline.time(nt) - self.timeline.time(k) > 1.25 * TIMING.t_cycle
             plan = self._plan(side, q0, qd0, qdd0, prev=a, nxt=nxt, incoming=incoming, inc_throw=inc_throw,
-                              others=others, beat=k + 2)
+                              others=others, beat=nt, long=long)
             self._require_converged(plan, a, inc_throw or 0, nxt)
             self._set_reference(side, plan, start_step=self.step, q_before=None)
         except Exception as exc:  # noqa: BLE001 - a run ends with a result that says why, never a traceback
@@ -728,7 +761,7 @@ class Juggler:
             self.stats.launch(fl.throw, float(np.linalg.norm(v_launch - v_nominal)))
 
     def _touchdown_time(self, fl: Flight) -> float:
-        return self.timeline.time(fl.due) - TIMING.dwell
+        return self.timeline.touchdown_time(fl.thrown, fl.due, fl.throw)
 
     def _fail(self, ball: int | None, side: str, reason: str, kind: str = "planning") -> None:
         """A failure that is not a ball's own (planning, physics): it ends the run like a drop and is

@@ -9,7 +9,8 @@ Kinds (paper III-B, III-C):
   on the sync state graph (both hands throw at once; max height 8, the robot's highest even throw).
 
 Patterns of either notation: sync ones (`(4,4)`, `(6x,4)*`) are told apart by their text; the patterns of
-one run share a notation (a transition between the two would move one hand by half a cycle: not done).
+one run share a notation, except a "between" run of a vanilla and a sync pattern of 3 or 4 balls (`4` and
+`(4,4)`): the left hand moves its phase by half a cycle at each switch (sim/between.py).
 
 A run stops at its first drop: `catches` is then the consecutive count the paper reports. The
 result is written atomically (tmp + os.replace) to `results_dir()/run-ID.json`, one file per run. Everything in it except the
@@ -100,6 +101,11 @@ class RunConfig:
     def is_sync(self) -> bool:
         """Sync patterns (by their text) or a sync walk."""
         return self.sync or any(is_sync_text(p) for p in self.patterns)
+
+    @property
+    def between_notations(self) -> bool:
+        """A "between" run of a vanilla and a sync pattern (sim/between.py)."""
+        return self.kind == "between" and len({is_sync_text(p) for p in self.patterns}) == 2
 
     @property
     def label(self) -> str:
@@ -271,6 +277,8 @@ def _check_patterns(config: RunConfig, scene_balls: int) -> list:
     from juggling_studio.siteswap.sync.transitions import sync_transition
     from juggling_studio.siteswap.transitions import transition
 
+    if config.between_notations:
+        return _check_between_notations(config, scene_balls)
     sync = config.is_sync
     parse, problem_of = (SyncSiteswap.parse, sync_robot_problem) if sync else (Siteswap.parse, robot_problem)
     parsed = []
@@ -278,8 +286,8 @@ def _check_patterns(config: RunConfig, scene_balls: int) -> list:
         if is_sync_text(text) != sync:
             other = next(p for p in config.patterns if is_sync_text(p))
             raise RunConfigError(f"{quote_input(text)} is a vanilla pattern and {quote_input(other)} a sync one: the "
-                                 "patterns of one run share a notation (going from one to the other moves one hand's "
-                                 "throws by half a cycle, which runs do not fly yet)")
+                                 "patterns of one run share a notation, but for a between run of a vanilla and a sync "
+                                 "pattern (--between 4 \"(4,4)\"): each switch moves the left hand's throws by half a cycle")
         try:
             s = parse(text)
         except SiteswapError as exc:
@@ -299,6 +307,31 @@ def _check_patterns(config: RunConfig, scene_balls: int) -> list:
                         transition(a, b, config.max_height, EXCLUDED)
                 except SiteswapError as exc:
                     raise RunConfigError(str(exc)) from exc
+    return parsed
+
+
+def _check_between_notations(config: RunConfig, scene_balls: int) -> list:
+    """A vanilla and a sync pattern, each one the robot juggles, that the between stream can fly."""
+    from juggling_studio.sim.between import check_between
+
+    if config.torque_limits:
+        raise RunConfigError("torque limits are not flown between the notations (the 0.72 s cycle of a switch is "
+                             "planned without the limit rows): drop --torque-limits")
+    parsed = []
+    for text in config.patterns:
+        try:
+            s = (SyncSiteswap.parse if is_sync_text(text) else Siteswap.parse)(text)
+        except SiteswapError as exc:
+            raise RunConfigError(f"{quote_input(text)}: {exc}") from exc
+        problem = (sync_robot_problem(s, config.max_height, scene_balls) if isinstance(s, SyncSiteswap)
+                   else robot_problem(s, config.max_height, scene_balls))
+        if problem:
+            raise RunConfigError(problem)
+        parsed.append(s)
+    try:
+        check_between([str(p) for p in parsed])
+    except SiteswapError as exc:
+        raise RunConfigError(f"{' and '.join(map(quote_input, config.patterns))}: {exc}") from exc
     return parsed
 
 
@@ -332,6 +365,10 @@ def make_stream_factory(config: RunConfig, parsed: list[Siteswap]) -> Callable[[
     stream_class = SyncThrowStream if config.is_sync else ThrowStream
 
     def make() -> ThrowStream:
+        if config.between_notations:
+            from juggling_studio.sim.between import BetweenThrowStream
+
+            return BetweenThrowStream([str(p) for p in parsed], BEATS_EACH)  # type: ignore[return-value]
         if config.kind == "walk":
             stream = stream_class(int(config.balls), config.max_height)  # type: ignore[arg-type]
             stream.request_walk(config.seed)
