@@ -26,6 +26,7 @@ def test_bad_input_gets_422_with_the_explanation(start_studio) -> None:
         ({"kind": "pattern", "patterns": ["432"]}, "both land at beat 4"),
         ({"kind": "pattern", "patterns": ["51"]}, "1-throw"),
         ({"kind": "between", "patterns": ["3", "4"]}, "same number of balls"),
+        ({"kind": "between", "patterns": ["5", "(6,4)"]}, "a ball would reach the left hand at a takeoff"),
         ({"kind": "walk"}, "balls"),
         ({"kind": "pattern", "patterns": ["3"], "preset": "fastest"}, "unknown preset"),
         ({"kind": "dance", "patterns": ["3"]}, "kind"),

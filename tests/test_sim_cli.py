@@ -34,6 +34,7 @@ def _cli(*args: str, env_home: str) -> subprocess.CompletedProcess:
     (["run", "--sequence", "(4,4)", "4"], ["share a notation", "half a cycle"]),
     (["run", "(a,a)"], ["above the highest sync throw 8"]),
     (["run", "--between", "(4,4)", "(4,2x)*"], ["same number of balls"]),
+    (["run", "--between", "5", "(6,4)"], ["ground state", "3 to 4 balls"]),   # between the notations: 3 or 4 balls
     (["run", "--walk", "--sync", "--balls", "8", "--max-height", "8"], ["sync max height above 8"]),
     (["run", "--sync", "423"], ["--sync is for walks"]),
     (["run", "(4,4x)"], ["both land in the left hand at beat 4"]),

@@ -138,7 +138,8 @@ def test_rest_runs_a_sync_pattern_and_a_sync_walk(libraries, start_studio) -> No
     studio = start_studio("--no-live", "--workers", "1")
     ids = [studio.post("/api/runs", json=body).json()["id"] for body in (
         {"kind": "pattern", "patterns": ["(4,2x)*"], "catches": 10},
-        {"kind": "walk", "balls": 4, "max_height": 8, "sync": True, "catches": 10, "seed": 1})]
+        {"kind": "walk", "balls": 4, "max_height": 8, "sync": True, "catches": 10, "seed": 1},
+        {"kind": "between", "patterns": ["4", "(4,4)"], "catches": 14})]   # through the first switch's 0.72 s cycle
     bad = studio.post("/api/runs", json={"kind": "sequence", "patterns": ["(4,4)", "4"], "catches": 10})
     assert bad.status_code == 422 and "share a notation" in bad.json()["detail"]
     avoid = studio.post("/api/runs", json={"kind": "pattern", "patterns": ["(4,4)"], "preset": "full+avoid"})
@@ -150,5 +151,7 @@ def test_rest_runs_a_sync_pattern_and_a_sync_walk(libraries, start_studio) -> No
             break
         time.sleep(0.5)
     for run in runs.values():
-        assert run["status"] == "done" and run["result"]["catches"] in (10, 11) and run["result"]["drops"] == 0, run
+        asked = run["result"]["config"]["catches"]
+        assert run["status"] == "done" and run["result"]["catches"] in (asked, asked + 1) and run["result"]["drops"] == 0, run
     assert runs[ids[1]]["result"]["config"]["sync"] is True
+    assert {"5", "4x"} <= set(runs[ids[2]]["result"]["catches_by_throw"])   # the switch throws were caught
