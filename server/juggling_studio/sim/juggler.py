@@ -294,7 +294,7 @@ class Juggler:
         """The siteswap state before the next takeoff (leftmost = that beat)."""
         with self.lock:
             mask = 0
-            if self.timeline.sync:   # a sync state: bit 2j + hand (left 0), j throw pairs on
+            if self.timeline.sync_at(self.beat):   # a sync state: bit 2j + hand (left 0), j throw pairs on
                 from juggling_studio.siteswap.sync.states import sync_state_to_str
 
                 first = self.timeline.first_slot(self.beat)
