@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from juggling_studio.planner import BallArc, CycleRequest
+from juggling_studio.planner.dynamics_constraints import planner_for_preset
 from juggling_studio.planner.hand import HandModel, from_robot
 from juggling_studio.planner.scenarios import Scenario, ball_arcs, scenarios
 from juggling_studio.planner.solver import Planner
@@ -100,7 +101,8 @@ def run(preset: str = "full", side: str = "right", hands: dict[str, HandModel] |
         seed: int = 0, progress_factory=None, planner: Planner | None = None, sync: bool = False) -> BenchResult:
     pin_one_core()
     hands = hands or {s: from_robot(s) for s in ("left", "right")}
-    planner = planner or Planner(side, hand=hands[side], compiled="wait")
+    # a preset with limit rows (full+limits) needs the planner built with them
+    planner = planner or planner_for_preset(side, preset, hand=hands[side], compiled="wait")
     table, arcs_of = scenario_table(side, sync)
     bar = progress_factory(len(table), "library") if progress_factory else None
     lib_s = build_library(planner, hands, preset, bar.update if bar else None, sync=sync)
