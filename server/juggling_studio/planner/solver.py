@@ -12,10 +12,9 @@ from __future__ import annotations
 import functools
 import math
 import os
-import tempfile
 import threading
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import casadi as ca
 import numpy as np
@@ -23,20 +22,26 @@ import numpy as np
 from juggling_studio.planner import BallArc, CycleRequest
 from juggling_studio.planner import between_knots
 from juggling_studio.planner.constraints import (
-    BY_NAME, CHOICE_NAMES, CONSTRAINTS, D_NEAR, N_BALL_SLOTS, CycleContext, constraint_names,
+    CHOICE_NAMES, CONSTRAINTS, D_NEAR, N_BALL_SLOTS, CycleContext, constraint_names,
 )
 from juggling_studio.planner.compile import build_in_background, compiled_library, library_path, note_ready
 from juggling_studio.planner.hand import HandModel, from_robot
+from juggling_studio.planner.errors import PlanningError
+from juggling_studio.planner.lq_guess import LQGuess
+from juggling_studio.planner.warm_starts import (
+    Solution, bounds_hash, is_sync_key, load_entries, problem_hash, save_entries, triple_distance,
+)
 from juggling_studio.planner.plan import ConstraintRecord, Plan
 from juggling_studio.planner.problem import BLOCKS, NP, NZ, P_DIR, P_NOMINAL, Problem
 from juggling_studio.planner.sqp import Buffered, Sqp
 from juggling_studio.planner.timing import (
-    ALL_THROWS, BEAT, DEFAULT_GRID, GRAVITY, H, K_TD, KNOT_TIMES, THROW_HEIGHTS, T_TD, VACANT_KNOTS, Grid,
+    ALL_THROWS, BEAT, DEFAULT_GRID, GRAVITY, H, KNOT_TIMES, THROW_HEIGHTS, T_TD, VACANT_KNOTS, Grid,
 )
 from juggling_studio.paths import cache_dir
 from juggling_studio.robot.switches import crossing_geometry_key
-from juggling_studio.siteswap.throws import parse_robot_throw, throw_crosses, throw_height
+from juggling_studio.siteswap.throws import throw_height
 
+_Solution = Solution        # the name checkpoints written before warm_starts.py pickled it under
 VALID_THROWS = ALL_THROWS   # 0, 2..9, the crossing evens "2x".."8x" of sync patterns, the straight odds "5s"
 SQP_STAGES = 5              # SQPs of the start-state continuation that comes before any IPOPT fallback
 CONTINUATION_STEPS = 4      # solves of the start-state continuation fallback (3 intermediate + final)
@@ -96,25 +101,11 @@ def set_compile_mode(mode: str) -> None:
     _compile_mode[0] = mode
 
 
-class PlanningError(ValueError):
-    """A request the planner cannot take (bad side, throw, shape or constraint name)."""
-
-
 def _vec(name: str, v, n: int) -> np.ndarray:
     a = np.asarray(v, dtype=float).ravel()
     if a.shape != (n,) or not np.all(np.isfinite(a)):
         raise PlanningError(f"{name} must be {n} finite numbers, got {np.asarray(v).shape}")
     return a
-
-
-@dataclass
-class _Solution:
-    w: np.ndarray
-    lam_g: np.ndarray
-    lam_x: np.ndarray
-    z0: np.ndarray          # the start state it was solved from
-    ball: np.ndarray | None = None   # the incoming ball's state (b, v) at t = 0 it was solved for (None: none
-                                     # or not known: a library file written before it was stored)
 
 
 class Planner:
@@ -155,14 +146,14 @@ class Planner:
             self._set_solvers(None)
             if mode == "background":
                 build_in_background(name, "ipopt", nlp, IPOPT_OPTS, self._set_solvers)
-        self._lq = _LQGuess(self.problem)
+        self._lq = LQGuess(self.problem)
         self._fk_approach = self.hand.kinematics.map(len(APPROACH_TIMES))
-        self._library: dict[tuple, _Solution] = {}
-        self.recent: dict[tuple, list[_Solution]] = {}   # the newest RECENT_KEPT solutions of each triple
+        self._library: dict[tuple, Solution] = {}
+        self.recent: dict[tuple, list[Solution]] = {}   # the newest RECENT_KEPT solutions of each triple
         self._scenario_balls: dict[tuple, np.ndarray | None] = {}
         self._is_robot_hand: bool | None = None
         self._eval_buf: tuple | None = None
-        self._library_key = f"{side}_{self.hand.fingerprint()}_{_problem_hash(self.problem)}_{_bounds_hash()}"
+        self._library_key = f"{side}_{self.hand.fingerprint()}_{problem_hash(self.problem)}_{bounds_hash()}"
         # build the whole library when a cycle fails with no neighbour to seed from (scene hands only).
         # Not under limit constraints: most triples are beyond the motors there (docs/robot.md), so the
         # build was 422 long failing solves inside the first refused cycle (`run 423 --torque-limits` sat
@@ -296,14 +287,14 @@ class Planner:
                     if warm_solver.stats()["return_status"] not in SUCCESS_STATUSES:
                         sol = None
                         break
-                    sol = _Solution(np.asarray(out[0]["x"]).ravel(), np.asarray(out[0]["lam_g"]).ravel(),
+                    sol = Solution(np.asarray(out[0]["x"]).ravel(), np.asarray(out[0]["lam_g"]).ravel(),
                                     np.asarray(out[0]["lam_x"]).ravel(), p_mid[:NZ].copy())
                 if sol is None:
                     continue
             if how == "neighbour":   # homotopy seeds, only when everything else failed
                 # not while uncompiled: 422 SX-evaluated solves would stall the juggling for minutes
                 if not self._neighbours(key, start) and self.auto_library and self.compiled:
-                    self._build_library(req.preset, _is_sync_key(key))   # once: seeds for the hard triples (2-then-8)
+                    self._build_library(req.preset, is_sync_key(key))   # once: seeds for the hard triples (2-then-8)
                 own = self.library.get(key)
                 tries += [("library*", own)] if own is not None and own is not start else []
                 tries += [("neighbour*", s) for s in self._neighbours(key, start)]
@@ -343,7 +334,7 @@ class Planner:
             if ok:
                 break
         if ok:
-            sol = _Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel(), p[:NZ].copy(),
+            sol = Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel(), p[:NZ].copy(),
                             p[NZ:NZ + 6].copy() if inc else None)
             with self._lock:
                 # the newest solution of a triple is the best warm start for its next occurrence; the
@@ -381,7 +372,7 @@ class Planner:
             self.recent = recent
         self.save_library()
 
-    def _nearest_recent(self, key: tuple, z0: np.ndarray) -> _Solution | None:
+    def _nearest_recent(self, key: tuple, z0: np.ndarray) -> Solution | None:
         """Of the triple's last RECENT_KEPT solutions, the one solved from the start state nearest this
         one: the start states of one triple differ from cycle to cycle (the previous plan's end), and
         the SQP converges from near ones (walk requests the newest one failed on: docs/planner.md)."""
@@ -406,7 +397,7 @@ class Planner:
         if key[:3] not in self._scenario_balls:
             from juggling_studio.planner.scenarios import ball_arcs, scenarios
 
-            vanilla = not _is_sync_key(key) and self.problem.grid.is_default   # the scenarios are 0.48 s cycles
+            vanilla = not is_sync_key(key) and self.problem.grid.is_default   # the scenarios are 0.48 s cycles
             sc = scenarios().get(key[:3]) if vanilla else None
             ball = None
             if sc is not None and self._robot_hands():
@@ -425,7 +416,7 @@ class Planner:
                                        and np.allclose(self.hand.b_touchdown, robot.b_touchdown))
         return self._is_robot_hand
 
-    def _try_sqp(self, sqp: Sqp, p, bounds, sol: _Solution, stages: int = 1) -> tuple:
+    def _try_sqp(self, sqp: Sqp, p, bounds, sol: Solution, stages: int = 1) -> tuple:
         """The SQP from a stored solution: ((out, stats, w, evaluated, violation) or None, wall ms, CPU ms).
         None when it does not converge or its result breaks a row by more than TOL: IPOPT then
         starts from the same solution. With `stages` > 1 the start state is walked over from the
@@ -447,7 +438,7 @@ class Planner:
             res = sqp.solve(p_i, bounds, args["x0"], sol.lam_g, sol.lam_x)
             if res is None:
                 break
-            sol = _Solution(res.w, res.lam_g, res.lam_x, p_i[:NZ].copy(), ball_i)
+            sol = Solution(res.w, res.lam_g, res.lam_x, p_i[:NZ].copy(), ball_i)
         found = None
         if res is not None:
             evaluated = self._evaluate(res.w, p)
@@ -482,7 +473,7 @@ class Planner:
         return {"depth": float(depth.min()), "closing": float(closing.min()),
                 "peak_acceleration": float(np.linalg.norm(xdd, axis=1).max())}
 
-    def _warm_args(self, sol: _Solution, p: np.ndarray) -> dict:
+    def _warm_args(self, sol: Solution, p: np.ndarray) -> dict:
         """Primal-dual warm start; the stored solution is shifted by the LQ response to the change of
         start state (the dynamics rows hold again, the first steps already bend towards it)."""
         return dict(x0=sol.w + self._lq.shift(p[:NZ] - sol.z0), lam_g0=sol.lam_g, lam_x0=sol.lam_x)
@@ -497,14 +488,14 @@ class Planner:
         ems = 1e3 * sum(v for k, v in solver.stats().items() if k.startswith("t_wall_nlp_"))
         return out, ms, cms, ems
 
-    def _neighbours(self, key: tuple, skip, n: int = 3) -> list[_Solution]:
+    def _neighbours(self, key: tuple, skip, n: int = 3) -> list[Solution]:
         """Library solutions of the nearest other triples of the same preset (a homotopy seed when
         the LQ guess fails: e.g. 2-then-8 solves from 2-then-7's solution). A vanilla triple's are
         vanilla triples only (as before the sync throws came); a sync triple's any, by height and crossing."""
-        sync = _is_sync_key(key)
-        near = sorted(((_triple_distance(k, key), k)
+        sync = is_sync_key(key)
+        near = sorted(((triple_distance(k, key), k)
                        for k in self.library if k[3:] == key[3:] and k != key
-                       and (k[1] == 0) == (key[1] == 0) and (sync or not _is_sync_key(k))), key=lambda t: t[0])
+                       and (k[1] == 0) == (key[1] == 0) and (sync or not is_sync_key(k))), key=lambda t: t[0])
         return [self.library[k] for _, k in near[:n] if self.library[k] is not skip]
 
     @staticmethod
@@ -549,7 +540,7 @@ class Planner:
 
     # ---- warm-start library ------------------------------------------------------------------
     @property
-    def library(self) -> dict[tuple, _Solution]:
+    def library(self) -> dict[tuple, Solution]:
         """(prev, incoming, next, preset, disabled) -> solution from the nominal start state."""
         return self._library
 
@@ -601,183 +592,20 @@ class Planner:
 
     def _load_library(self) -> None:
         for sync in (False, True):   # vanilla first: the vanilla entries keep their order in the dict
-            f = self._library_file(sync)
-            if not f.exists():
-                continue
-            entries = {}
-            try:
-                data = np.load(f, allow_pickle=False)
-                for name in data.files:
-                    if name.endswith("_w"):
-                        base = name[:-2]
-                        entries[_parse_key(base)] = _Solution(
-                            data[base + "_w"], data[base + "_g"], data[base + "_x"], data[base + "_z"],
-                            data[base + "_b"] if base + "_b" in data.files else None)
-            except Exception:  # a corrupt cache is rebuilt, never fatal
-                entries = {}
-            self.library.update(entries)
+            self.library.update(load_entries(self._library_file(sync)))
 
     def save_library(self, sync: bool | None = None) -> None:
         """Write the vanilla triples' file, the sync triples' (`sync`), or both (None). A sync build writes
         the sync file only: the vanilla file, which other code versions read too, stays as it was."""
         for which in ((False, True) if sync is None else (sync,)):
-            entries = {k: sol for k, sol in self.library.items() if _is_sync_key(k) == which}
+            entries = {k: sol for k, sol in self.library.items() if is_sync_key(k) == which}
             if entries or not which:
-                self._save_entries(self._library_file(which), entries)
-
-    @staticmethod
-    def _save_entries(f, entries: dict) -> None:
-        f.parent.mkdir(parents=True, exist_ok=True)
-        arrays = {}
-        for key, sol in entries.items():
-            base = _key_name(key)
-            arrays[base + "_w"], arrays[base + "_g"], arrays[base + "_x"] = sol.w, sol.lam_g, sol.lam_x
-            arrays[base + "_z"] = sol.z0
-            if sol.ball is not None:
-                arrays[base + "_b"] = sol.ball
-        fd, tmp = tempfile.mkstemp(dir=f.parent, suffix=".npz")
-        os.close(fd)
-        np.savez(tmp, **arrays)
-        os.replace(tmp, f)
+                save_entries(self._library_file(which), entries)
 
 
 @functools.lru_cache(maxsize=2)
 def _robot_hand(side: str) -> HandModel:
     return from_robot(side)
-
-
-def _is_sync_key(key: tuple) -> bool:
-    """A library key whose triple has a throw outside vanilla (a crossing even, a straight odd)."""
-    return any(isinstance(t, str) for t in key[:3])   # crossing evens, and a notation switch's straight odds
-
-
-def _triple_distance(a: tuple, b: tuple) -> int:
-    """How far two triples are apart: heights, plus one per throw that crosses in one and not the other
-    (for vanilla triples, whose crossing follows the height, the sum of the height differences as before)."""
-    if not (_is_sync_key(a) or _is_sync_key(b)):
-        return abs(a[0] - b[0]) + abs(a[1] - b[1]) + abs(a[2] - b[2])
-    return sum(abs(throw_height(x) - throw_height(y)) + (throw_crosses(x) != throw_crosses(y))
-               for x, y in zip(a[:3], b[:3]))
-
-
-def _key_name(key: tuple) -> str:
-    prev, inc, nxt, preset, disabled = key
-    return "k_" + "_".join([str(prev), str(inc), str(nxt), preset.replace("-", "~")] + list(disabled)).replace("-", "~")
-
-
-def _parse_key(base: str) -> tuple:
-    parts = base[2:].split("_")
-    return (parse_robot_throw(parts[0]), parse_robot_throw(parts[1]), parse_robot_throw(parts[2]), parts[3].replace("~", "-"),
-            tuple(s.replace("~", "-") for s in parts[4:]))
-
-
-def _bounds_hash() -> str:
-    """The constants the rows' bounds are made of (constraints.py: distances, angles, margins). They
-    are not in the compiled problem, but the library's solutions depend on them: a change of one (the
-    released ball's 0.09 -> 0.10 m) must not leave runs warm-started from the old optima."""
-    import hashlib
-    import json
-
-    from juggling_studio.planner import constraints
-
-    values = {k: v for k, v in vars(constraints).items() if k.isupper() and isinstance(v, (int, float))}
-    return hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()[:8]
-
-
-def _problem_hash(problem: Problem) -> str:
-    import hashlib
-
-    f = ca.Function("h", [problem.w, problem.p], [problem.f, problem.g])
-    return hashlib.sha256(f.serialize().encode()).hexdigest()[:12]
-
-
-class _LQGuess:
-    """Minimum-acceleration trajectory through the nominal IK configurations (a linear solve).
-
-    Rows: the triple-integrator dynamics, q at the touchdown knot = the nominal catch configuration
-    (if the hand catches), and the full joint state at the takeoff = the nominal throw state."""
-
-    def __init__(self, problem: Problem):
-        self._term: dict[int, tuple] = {}
-        self._term_at: dict[tuple, tuple] = {}   # placed throws (planner/avoidance.py)
-        w, p = problem.w, problem.p
-        nw, n_steps = problem.nw, problem.n_steps
-        z0 = p[:NZ]
-        self.hess = np.asarray(ca.evalf(ca.hessian(problem.f, w)[0]))
-        grad = ca.gradient(problem.f, w)
-        dyn = problem.g[:problem.n_dyn]
-        self._grad_expr = ca.substitute(grad, w, ca.DM.zeros(nw))
-        self._dyn_expr = ca.substitute(dyn, w, ca.DM.zeros(nw))
-        self._nw = nw
-        self._z0, self._shift = z0, None
-        self._grad0 = ca.Function("grad0", [p], [self._grad_expr])
-        self._dyn0 = ca.Function("dyn0", [p], [self._dyn_expr])
-        a_dyn = np.asarray(ca.evalf(ca.jacobian(dyn, w)))
-        self._kkt = {}
-        for catches in (False, True):
-            sel = [NZ * (n_steps - 1) + i for i in range(NZ)]
-            if catches:
-                sel += [NZ * (K_TD - 1) + i for i in range(4)]
-            a_sel = np.zeros((len(sel), nw))
-            a_sel[np.arange(len(sel)), sel] = 1.0
-            a = np.vstack([a_dyn, a_sel])
-            kkt = np.block([[self.hess, a.T], [a, np.zeros((a.shape[0], a.shape[0]))]])
-            self._kkt[catches] = (np.linalg.inv(kkt), a.shape[0])
-
-    def _terminal_cached(self, hand: HandModel, throw: int):
-        if throw in self._term:
-            return self._term[throw]
-        q = np.asarray(hand.q_takeoff[throw], float)
-        if throw == 0:
-            return q, np.zeros(4), np.zeros(4)
-        self._term[throw] = _takeoff_rates(hand, q, np.asarray(hand.takeoff_velocity(throw), float))
-        return self._term[throw]
-
-    def shift(self, dz0: np.ndarray) -> np.ndarray:
-        """Change of the LQ trajectory for a change dz0 of the start state (all targets kept)."""
-        if self._shift is None:
-            inv, m = self._kkt[True]
-            grad_map = np.asarray(ca.evalf(ca.jacobian(self._grad_expr, self._z0)))
-            dyn_map = np.asarray(ca.evalf(ca.jacobian(self._dyn_expr, self._z0)))
-            rhs = np.vstack([-grad_map, -dyn_map, np.zeros((m - dyn_map.shape[0], NZ))])
-            self._shift = (inv @ rhs)[:self._nw]
-        return self._shift @ dz0
-
-    def terminal(self, hand: HandModel, throw: int):
-        return tuple(a.copy() for a in self._terminal_cached(hand, throw))
-
-    def terminal_at(self, hand: HandModel, throw: int, point: np.ndarray, velocity: np.ndarray):
-        """The takeoff state of a throw placed elsewhere: IK at `point` with the funnel along `velocity`
-        (seeded from the nominal takeoff posture), hand velocity `velocity`, acceleration g."""
-        key = (throw, *np.round(point, 9), *np.round(velocity, 9))
-        if key not in self._term_at:
-            if hand.pose_at is None:
-                raise PlanningError(f"the {hand.side} hand model has no IK (pose_at): it cannot throw from {point}")
-            q = np.asarray(hand.pose_at(point, velocity, hand.q_takeoff[throw]), float)
-            self._term_at[key] = _takeoff_rates(hand, q, velocity)
-        return tuple(a.copy() for a in self._term_at[key])
-
-    def guess(self, hand: HandModel, p: np.ndarray, ctx: CycleContext) -> np.ndarray:
-        # the takeoff state the request set as the posture target (the nominal one, or a placed throw's)
-        rhs = [-np.asarray(self._dyn0(p)).ravel(), p[P_NOMINAL:P_NOMINAL + NZ].copy()]
-        if ctx.catches:
-            rhs.append(np.asarray(hand.q_touchdown[ctx.incoming_throw], float))
-        inv, m = self._kkt[ctx.catches]
-        b = np.concatenate([-np.asarray(self._grad0(p)).ravel(), *rhs])
-        return (inv @ b)[:self._nw]
-
-
-def _takeoff_rates(hand: HandModel, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(q, qd, qdd) at a takeoff posture q: minimum-norm rates for hand velocity v and acceleration g."""
-    jac = _numeric_jacobian(hand, q)
-    qd = np.linalg.pinv(jac) @ v
-    bias = hand.fk(q, qd, np.zeros(4))[2]
-    return q, qd, np.linalg.pinv(jac) @ (GRAVITY - bias)
-
-
-def _numeric_jacobian(hand: HandModel, q: np.ndarray) -> np.ndarray:
-    """dx/dq from the kinematics' velocity output (xd = J qd)."""
-    return np.column_stack([hand.fk(q, np.eye(4)[i])[1] for i in range(4)])
 
 
 @functools.lru_cache(maxsize=2)

@@ -180,6 +180,7 @@ _ALLOWED = {
     ("juggling_studio.sim.juggler", "Flight"), ("juggling_studio.sim.juggler", "Drop"),
     ("juggling_studio.sim.stats", "RunStats"), ("juggling_studio.sim.stats", "Tally"),
     ("array", "array"), ("array", "_array_reconstructor"), ("juggling_studio.planner.solver", "_Solution"),
+    ("juggling_studio.planner.warm_starts", "Solution"),
 }
 
 
