@@ -32,6 +32,9 @@ def test_report_shows_what_ran_and_marks_the_rest_not_run(tmp_path, monkeypatch,
     run_spec(CampaignSpec("robustness", {"trial": True}, (
         RunConfig("pattern", ("3",), catches=4), RunConfig("pattern", ("3",), catches=4, tracker_noise_mm=5.0),
         RunConfig("pattern", ("3",), catches=4, tracker_noise_mm=2.0, tracker_latency_ms=30.0))), workers=2)
+    # one cell of Table I with ball-ball contacts on (before the avoidance)
+    run_spec(CampaignSpec("collisions", {"trial": True}, (
+        RunConfig("pattern", ("3",), catches=4, ball_collisions=True),)), workers=1)
     out = tmp_path / "docs"
     env = dict(os.environ, JUGGLING_STUDIO_HOME=str(tmp_path / "home"))
     done = subprocess.run([sys.executable, "-m", "juggling_studio", "report", "--out", str(out)], cwd=REPO, env=env,
@@ -55,6 +58,10 @@ def test_report_shows_what_ran_and_marks_the_rest_not_run(tmp_path, monkeypatch,
     assert "| 0 ms | **4** | not run yet | **4** | not run yet | | not run yet |" in robust
     assert "| 30 ms | not run yet | **4** | not run yet |" in robust
     assert (out / "figures" / "results_robustness.png").stat().st_size > 1000
+    collide = text[text.index("## Balls that collide"):]
+    assert "- `full`: 1 of 1 run reach their target; 95 not run yet" in collide
+    assert "- `full+avoid`: not run yet" in collide
+    assert "| 3 | 3 | yes (4) | not run yet |" in collide
     assert str(tmp_path) not in text
     bad = subprocess.run([sys.executable, "-m", "juggling_studio", "report", "--out", str(out / "results.md")],
                          cwd=REPO, env=env, capture_output=True, text=True, timeout=120)

@@ -156,6 +156,34 @@ def table1_section(ev: Evidence, presets: tuple[str, ...]) -> str:
     return "\n".join(out) + "\n\n" + provenance(ev)
 
 
+def collisions_section(ev: Evidence) -> str:
+    """Table I with ball-ball contacts on (issue 12): `full` (before) against `full+avoid` (after the
+    placement of throws, planner/avoidance.py), per pattern."""
+    from juggling_studio.siteswap.notation import Siteswap
+
+    pats, presets = table1_patterns(), CAMPAIGNS["collisions"].presets
+    out = ["## Balls that collide (issue 12)\n",
+           "Table I with ball-ball contacts on (the paper's simulation has none): `full` plans as if balls passed "
+           "through each other; `full+avoid` first places every throw's takeoff and touchdown so that each pair of "
+           "planned arcs keeps a clearance (docs/planner.md). A cell: reached the target (catches) or dropped after "
+           "n catches (why).\n"]
+    cells = {(x, p): ev.get(kind="pattern", patterns=[x], balls=None, max_height=9, preset=p, seed=0,
+                             ball_collisions=True) for x in pats for p in presets}
+    totals = []
+    for p in presets:
+        have = [cells[x, p] for x in pats if cells[x, p]]
+        totals.append(f"- `{p}`: " + (f"{sum(r['completed'] for r in have)} of {len(have)} run reach their target"
+                                      + (f"; {len(pats) - len(have)} {NOT_RUN}" if len(have) < len(pats) else "")
+                                      if have else NOT_RUN))
+    out.append("\n".join(totals) + "\n")
+    if not ev.rows:
+        return "\n".join(out) + f"\nEvery cell: {NOT_RUN} (`juggling-studio campaign collisions`).\n"
+    out += ["| pattern | balls | " + " | ".join(f"`{p}`" for p in presets) + " |", "|" + " --- |" * (len(presets) + 2)]
+    out += [f"| {x} | {Siteswap.parse(x).balls} | " + " | ".join(_mark(cells[x, p]) for p in presets) + " |"
+            for x in pats]
+    return "\n".join(out) + "\n\n" + provenance(ev)
+
+
 def transitions_section(ev: Evidence, figure: str | None) -> str:
     from juggling_studio.siteswap import TABLE_I
 
@@ -281,7 +309,7 @@ def write_report(out: Path, ledger: Ledger | None = None) -> list[Path]:
     from juggling_studio.evaluation.robustness import plot_robustness, robustness_section
 
     ledger = ledger or Ledger()
-    names = ("table1", "transitions", "ablations", "additions", "robustness", "must-show")
+    names = ("table1", "transitions", "ablations", "additions", "robustness", "collisions", "must-show")
     evs = {n: gather(ledger, n) for n in names}
     figs = figures(evs, out / "figures")
     robust = list(evs["robustness"].rows.values())
@@ -301,6 +329,7 @@ def write_report(out: Path, ledger: Ledger | None = None) -> list[Path]:
         ablations_section(evs["ablations"]),
         robustness_section(robust, "figures/results_robustness.png" if robust else None,
                            provenance(evs["robustness"])),
+        collisions_section(evs["collisions"]),
         "## Figures 6 and 7\n",
     ]
     if "fig6" in rel:
