@@ -27,6 +27,8 @@ are decided LOOKAHEAD slots before they are handed out, so that every landing th
 
 from __future__ import annotations
 
+import functools
+
 from collections import deque
 from collections.abc import Iterator
 
@@ -246,9 +248,7 @@ class BetweenThrowStream:
 
     @staticmethod
     def _vanilla_after(mask: int, throws: list[int]) -> int:
-        for a in throws:
-            mask = throw_from(mask, a)  # type: ignore[assignment]
-        return mask
+        return functools.reduce(throw_from, throws, mask)  # type: ignore[arg-type]
 
     def _sync_run(self, pattern: SyncSiteswap, nxt: Siteswap, mask: int, slot: int) -> Iterator[RobotThrow]:
         """From sync state `mask` at `slot` (even): into the pattern, its loop, to the right-heavy ground
@@ -274,9 +274,7 @@ class BetweenThrowStream:
 
     @staticmethod
     def _after(mask: int, beats: list[SyncBeat]) -> int:
-        for beat in beats:
-            mask = sync_throw_from(mask, beat)  # type: ignore[assignment]
-        return mask
+        return functools.reduce(sync_throw_from, beats, mask)  # type: ignore[arg-type]
 
     @staticmethod
     def _sync_text(mask: int) -> str:
