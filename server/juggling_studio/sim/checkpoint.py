@@ -177,7 +177,8 @@ _ALLOWED = {
     ("numpy._core.multiarray", "_reconstruct"), ("numpy.core.multiarray", "scalar"),
     ("numpy._core.multiarray", "scalar"), ("numpy._core.numeric", "_frombuffer"),
     ("numpy.core.numeric", "_frombuffer"),
-    ("juggling_studio.sim.juggler", "Flight"), ("juggling_studio.sim.juggler", "Drop"),
+    ("juggling_studio.sim.juggler", "Flight"), ("juggling_studio.sim.juggler", "Drop"),  # before the split
+    ("juggling_studio.sim.events", "Flight"), ("juggling_studio.sim.events", "Drop"),
     ("juggling_studio.sim.stats", "RunStats"), ("juggling_studio.sim.stats", "Tally"),
     ("array", "array"), ("array", "_array_reconstructor"), ("juggling_studio.planner.solver", "_Solution"),
     ("juggling_studio.planner.warm_starts", "Solution"),

@@ -17,147 +17,45 @@ plan, so that each plan sees the ball the other hand has just released.
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 from collections import deque
 from collections.abc import Callable, Iterable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from typing import Any
 
 import mujoco
 import numpy as np
 
 from juggling_studio.planner.constraints import places_throws
-from juggling_studio.robot.scene import SceneParams
 from juggling_studio.siteswap.notation import Siteswap
 from juggling_studio.siteswap.states import state_to_str
 from juggling_studio.siteswap.sync.notation import is_sync_text
-from juggling_studio.siteswap.throws import is_crossing_even, throw_height
-from juggling_studio.siteswap.timing import GRAVITY, Timing, hand_of_beat
-from juggling_studio.sim.contacts import BallEncounters, ContactMaps, set_ball_contacts
+from juggling_studio.siteswap.timing import GRAVITY, hand_of_beat
+from juggling_studio.sim.ball_watch import (FLIGHT_GUARD, FLOOR_Z, IN_HAND, RIM_REACH, WRONG_HAND,
+                                             BallWatch)
+from juggling_studio.sim.contacts import BallEncounters, ContactMaps
 from juggling_studio.sim.controller import ComputedTorque, discrete_reference
-from juggling_studio.sim.scene import BALL_RADIUS, SIDES, Scene, load_scene
+from juggling_studio.sim.events import Drop, Flight, SimEvent
+from juggling_studio.sim.planners import default_planner_factory, long_cycle_planner, switch_points
+from juggling_studio.sim.scene import SIDES, Scene, load_scene
 from juggling_studio.sim.schedule import MAX_HEIGHT, ThrowStream
-from juggling_studio.sim.start import ArmKinematics, ballistic, sync_virtual_past, virtual_past
+from juggling_studio.sim.session_start import SessionStart
+from juggling_studio.sim.start import ArmKinematics, ballistic
 from juggling_studio.sim.stats import PlanLike, RunStats
 from juggling_studio.sim.sync_schedule import SyncThrowStream
-from juggling_studio.sim.timeline import VanillaTimeline, timeline_for
+from juggling_studio.sim.throw_geometry import TIMING, ThrowGeometry
+from juggling_studio.sim.timeline import VanillaTimeline
 from juggling_studio.sim.world import LIMITS_PRESET, World, WorldOptions, apply_torque_limits
 
-IN_HAND = 0.02  # m: ball centre within this of the hand site = resting in the funnel
-WRONG_HAND = 0.03
-FLOOR_Z = BALL_RADIUS + 0.01
-# A ball whose centre came this close to the site touched the funnel: the rim edge's distance from
-# the site (50 mm radius, ~25 mm above a resting ball's centre: 55.8 mm) plus the ball radius.
-_P = SceneParams()
-RIM_REACH = math.hypot(_P.funnel_diameter / 2, _P.rim_axial - _P.ball_centre_axial) + BALL_RADIUS
-FLIGHT_GUARD = 0.04  # s after takeoff before a contact counts as mid-flight (the ball is leaving)
-APPROACH_GUARD = 0.06  # s before touchdown from which a contact is the catch's (rim) business
-LAUNCH_CLEARANCE = 0.15  # m from both hand sites for a flight to count as free (launch errors)
 CHECK_EVERY = 20  # steps between floor / in-hand checks (cheap: vectorized over the balls)
 EVENTS_KEPT = 10_000  # events kept for a poller between polls (a few minutes of juggling)
-TIMING = Timing()
-_DIVERGED = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL)
 T_TD = TIMING.t_cycle - TIMING.dwell  # nominal touchdown, in cycle time (0.24 s)
 
 
-@dataclass
-class SimEvent:
-    kind: str  # "throw" | "catch" | "drop"
-    time: float
-    beat: int
-    hand: str
-    ball: int | None
-    throw: int | None
-    reason: str | None = None
-
-
-@dataclass
-class Drop:
-    time: float
-    beat: int
-    ball: int
-    throw: int  # the height of the throw that failed to arrive
-    thrown_beat: int
-    hand: str  # the hand that should have caught it
-    reason: str
-    kind: str = "drop"  # "drop" (a ball's), "planning" (no plan for a cycle) or "physics" (diverged)
-
-
-@dataclass
-class Flight:
-    """A ball's current throw: from slot `thrown` to slot `due` (touchdown one dwell earlier; a slot is a
-    beat in vanilla, sim/timeline.py)."""
-
-    ball: int
-    throw: int | str   # a robot throw: a vanilla height, or a sync crossing even "4x"
-    thrown: int
-    due: int
-    seen_in_hand: bool = False
-    closest: float = float("inf")
-    last_rel: np.ndarray | None = None  # ball minus catching-hand position at the previous check
-    hit: tuple[float, str] | None = None  # first arm/funnel contact in mid-flight: (time, side)
-    left_hand: bool = False  # seen out of its thrower's funnel, touching no arm (it flew)
-
-
-def switch_points(side: str) -> tuple[np.ndarray, np.ndarray]:
-    """Nominal (takeoff, touchdown) points of a hand: the robot package's contact switches."""
-    from juggling_studio.robot import switches
-
-    return switches.takeoff_pos(side), switches.touchdown_pos(side)
-
-
-_PLANNERS: dict[tuple[str, int, bool, str | None], tuple[Any, dict]] = {}
-
-
-def default_planner_factory(preset: str, compiled: str | None = None, sync: bool = False) -> Callable[[str], Any]:
-    """Real planners, one per hand and thread, built once (loading the compiled solver takes
-    seconds). Why the library reset: the planner keeps the first solution of each throw combination
-    as a warm start; starting every session from the same library snapshot keeps a run a function
-    of its configuration and seed (a library saved to disk in between still changes it). `sync`: a
-    sync session's planners hold the sync triples' library too (built once, ~40 s a hand, then cached)."""
-
-    def make(side: str) -> Any:
-        from juggling_studio.planner.dynamics_constraints import needs_limits, planner_for_preset
-
-        # `compiled` is in the key: the live view's "background" planners (SX-evaluated until the compiled
-        # library is built, whose last bits differ) are never handed to a run that expects compiled ones.
-        key = (side, threading.get_ident(), needs_limits(preset), compiled)
-        if key not in _PLANNERS:
-            planner = planner_for_preset(side, preset, compiled=compiled)  # full+limits: its own problem
-            _PLANNERS[key] = (planner, dict(getattr(planner, "library", {})))
-        planner, snapshot = _PLANNERS[key]
-        if sync and hasattr(planner, "has_sync_library") and not planner.has_sync_library(preset):
-            planner.library = dict(snapshot)
-            planner.build_library(preset, sync=True)   # adds the sync triples only: vanilla keys keep theirs
-            snapshot = dict(planner.library)
-            _PLANNERS[key] = (planner, snapshot)
-        if hasattr(planner, "library"):
-            planner.library = dict(snapshot)
-        return planner
-
-    return make
-
-
-def long_cycle_planner(side: str, preset: str) -> Any:
-    """The planner of a switch's 0.72 s cycle (planner.timing.LONG_GRID), one per hand and thread, its library
-    reset to the snapshot it was built with (as `default_planner_factory` does): its triples are solved from the
-    LQ guess on first use and saved, so a run is the same whether it found them on disk or made them."""
-    from juggling_studio.planner.solver import Planner
-    from juggling_studio.planner.timing import LONG_GRID
-
-    key = (side, threading.get_ident(), "long", None)
-    if key not in _PLANNERS:
-        planner = Planner(side, grid=LONG_GRID)
-        _PLANNERS[key] = (planner, dict(planner.library))
-    planner, snapshot = _PLANNERS[key]
-    planner.library = dict(snapshot)
-    return planner
-
-
-class Juggler:
-    """One juggling session on one MuJoCo scene. Thread-safe: every public method takes the lock."""
+class Juggler(SessionStart, ThrowGeometry, BallWatch):
+    """One juggling session on one MuJoCo scene. Thread-safe: every public method takes the lock. Its set-up,
+    throw geometry and ball checks are mixins (sim/session_start.py, throw_geometry.py, ball_watch.py)."""
 
     def __init__(self, preset: str = "full", seed: int = 0, scene: Scene | None = None,
                  planner_factory: Callable[[str], Any] | None = None,
@@ -350,190 +248,6 @@ class Juggler:
         if self.stream is None:
             raise RuntimeError("call start(pattern) first")
 
-    def _begin(self, stream: ThrowStream) -> None:
-        """Reset the physics once to the running start (see server/juggling_studio/sim/start.py)."""
-        self.stream = stream
-        b = stream.balls
-        m, d = self.model, self.data
-        self._park_unused(b)
-        mujoco.mj_resetData(m, d)
-        self.step = 0
-        self.beat = 0
-        self.catches = 0
-        self.drops: list[Drop] = []
-        self._events.clear()
-        sync = getattr(stream, "sync", False)
-        if sync and self.avoid:
-            raise ValueError("ball-clearance (the avoidance of presets '...+avoid') places the throws of vanilla "
-                             "patterns only: juggle a sync pattern with a preset without it, e.g. 'full'")
-        # a stream between the notations has its own timeline (sim/between.py: switches it decides)
-        own = getattr(stream, "timeline", None)
-        self.timeline = own(TIMING, self.spb) if own is not None else timeline_for(sync, TIMING, self.spb)
-        self.throws: dict[int, int | str] = {k: stream.next_throw() for k in range(3)}
-        # the virtual past before t = 0 (start.virtual_past): ball j is due (thrown next) at beat j,
-        # thrown at a virtual beat < 0 with a throw the arms can make (never the 1-ball cascade's 1);
-        # in sync at slot j (the right-heavy ground state: slots 0..b-1), after a sync ground loop
-        past = (sync_virtual_past(b, stream.max_height, self.timeline.lands) if sync
-                else virtual_past(b, stream.max_height))
-        self.placer = self._place_start(past, stream.max_height) if self.avoid else None
-        self.due: dict[int, int] = {j: j for j in range(b)}
-        self.flights: dict[int, Flight] = {j: Flight(j, past.throw_of(j), past.thrown(j), j) for j in range(b)}
-        self.active = list(range(b))
-        self.encounters = BallEncounters(self.contact_maps, self.active, self.ball_collisions)
-        self.controller.after_step = self.encounters.after_step if self.ball_collisions else None
-        self.plans: dict[str, PlanLike] = {}
-        self.ref: dict[str, tuple[int, np.ndarray, np.ndarray, np.ndarray]] = {}
-        self.stats = RunStats()
-        self.plan_wall = 0.0
-        self.world.reset()
-        self.controller.max_error = 0.0
-        # right hand: takeoff of beat 0 (throw a_0) with its ball moving along
-        a0 = self.throws[0]
-        q_r, qd_r, qdd_r = self._takeoff_state("right", 0, a0)
-        self._start_left = None
-        if sync:   # the left hand too: at its takeoff of slot 1, at t = 0, planned at that slot like the right
-            self._start_left = self._takeoff_state("left", 1, self.throws[1])
-            q_l, qd_l, qdd_l = self._start_left
-            self._write_start({"right": (q_r, qd_r - 0.5 * self.h * qdd_r), "left": (q_l, qd_l - 0.5 * self.h * qdd_l)},
-                              past, {0: ("right", q_r, qd_r), 1: ("left", q_l, qd_l)})
-            self._start_right = (q_r, qd_r, qdd_r)
-            return
-        # left hand: its virtual takeoff at beat -1, cycle planned to its beat-1 takeoff
-        prev_l = past.at(-1)
-        q_l, qd_l, qdd_l = self._takeoff_state("left", -1, prev_l)
-        incoming_l = None
-        if b > 1:  # the ball the left hand catches at t = 0, on its arc at the cycle's start
-            incoming_l = self._arc_at(self._nominal_arc(past.thrown(1), past.throw_of(1)), -TIMING.beat)
-        try:
-            plan_l = self._plan("left", q_l, qd_l, qdd_l, prev=prev_l, nxt=self.throws[1], incoming=incoming_l,
-                                inc_throw=past.throw_of(1) if b > 1 else None, others=[], beat=1)
-            self._require_converged(plan_l, prev_l, past.throw_of(1) if b > 1 else 0, self.throws[1])
-            self._set_reference("left", plan_l, start_step=-self.spb, q_before=None)
-        except Exception as exc:  # noqa: BLE001 - the run ends with its reason before anything moves
-            self._fail(None, "left", f"planning failed: {type(exc).__name__}: {exc}")
-            return
-        ql0, qdl0, _ = self.ref_rows("left", 0)
-        self._write_start({"right": (q_r, qd_r - 0.5 * self.h * qdd_r), "left": (ql0, qdl0)}, past,
-                          {0: ("right", q_r, qd_r)})
-        self._start_right = (q_r, qd_r, qdd_r)
-
-    def _write_start(self, side_q: dict, past, in_hand: dict[int, tuple]) -> None:
-        """Write the start state (the only write of arm/ball state in a session): the arms' joints, the
-        balls `in_hand` (ball -> (side, q, qd)) resting in their funnels and moving with them, the others
-        on their arcs from the virtual past."""
-        d = self.data
-        for s, (q, qd) in side_q.items():
-            sl = self.scene.side_dofs(s)
-            d.qpos[self.scene.arm_qpos[sl]] = q
-            d.qvel[self.scene.arm_dof[sl]] = qd
-        for j in range(self.stream.balls):  # type: ignore[union-attr]
-            p, v = self._arc_at(self._nominal_arc(past.thrown(j), past.throw_of(j)), 0.0)
-            if j in in_hand:  # resting in the hand at its takeoff: moving with the hand
-                # 0.5 mm off the funnel floor along e_h: set exactly at the site, the floor contact
-                # kicked it by ~6 N for 2 ms (0.1 m/s: a first 9 landed 28 cm off, 744/9/97/633 dropped)
-                side, q, qd = in_hand[j]
-                site, e_h = self.kin[side].pose(q)
-                p, v = site + 5e-4 * e_h, self.kin[side].jacobian(q) @ qd
-            self._set_ball(j, p, v)
-            if j not in in_hand:  # the virtual past's balls in flight: their tracks start from their arcs
-                self.world.thrown(j, 0.0, p, v)
-        mujoco.mj_forward(self.model, d)
-
-    def _park_unused(self, balls: int) -> None:
-        """Take the balls this session does not juggle out of the physics: they keep their parking
-        place (the model's qpos0), with no contacts and no gravity. Why: resting on the floor, the
-        unused balls of a 3-ball pattern were a third of the collision work of every step.
-
-        Ball-ball contacts are off unless `ball_collisions` (choice, docs/simulation.md): the paper's
-        ball schedule ignores inter-ball collisions, and in this scene an incoming 3 crosses the
-        thrower's takeoff point just as that hand sends up a 4 (423, and every start into a pattern
-        whose first throw is even). Removing the bits a ball's contype shares with its conaffinity
-        keeps ball-floor and ball-robot contacts and drops ball-ball; adding them puts ball-ball in."""
-        sc = self.scene
-        if not hasattr(self, "_ball_contact0"):
-            self._ball_contact0 = [(int(self.model.geom_contype[g]), int(self.model.geom_conaffinity[g]))
-                                   for g in sc.ball_geom]
-        set_ball_contacts(sc, balls, self.ball_collisions, self._ball_contact0)
-
-    def _place_start(self, past: Any, max_height: int) -> Any:
-        """A new session's throw placer, with the virtual past and the three committed throws placed
-        in beat order (as a running juggler would have placed them)."""
-        from juggling_studio.planner.avoidance import ThrowPlacer
-
-        placer = ThrowPlacer(max_height)
-        for beat in range(-len(past.loop) - max(past.loop), 0):
-            placer.place(beat, past.at(beat))
-        for beat in sorted(self.throws):
-            placer.place(beat, self.throws[beat])
-        return placer
-
-    def _takeoff_arc(self, beat: int) -> Any:
-        """The placed takeoff of the throw of `beat` as the planner takes it (None: the nominal one)."""
-        if self.placer is None or self.placer.placement(beat) is None:
-            return None
-        from juggling_studio.planner import BallArc
-
-        p, v = self._takeoff(beat, self.placer.placed[beat][0])
-        return BallArc(TIMING.t_cycle, p, v)
-
-    def _takeoff_state(self, side: str, beat: int, throw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Joint state at the end of an ideal throw: the planner's own when it has one (so the first
-        cycle starts where its warm starts were made), else from the hand kinematics (a 0-throw: at
-        rest in the pose of a 2)."""
-        nominal = getattr(self.planners[side], "nominal_start", None)
-        if nominal is not None:
-            placed = self._takeoff_arc(beat)
-            out = nominal(throw) if placed is None else nominal(throw, placed)
-            return tuple(np.asarray(x, float).copy() for x in out)  # type: ignore[return-value]
-        if throw == 0:
-            q, _, _ = self.kin[side].takeoff_state(*self._takeoff(beat, 2))
-            return q, np.zeros_like(q), np.zeros_like(q)
-        return self.kin[side].takeoff_state(*self._takeoff(beat, throw))
-
-    def _takeoff(self, beat: int, throw: int | str) -> tuple[np.ndarray, np.ndarray]:
-        """Takeoff point and velocity (eq. 1) of `throw` at slot `beat`: nominal, or as placed."""
-        placed = self.placer.placement(beat) if self.placer is not None else None
-        if placed is not None:
-            return np.array(placed.takeoff), placed.velocity(throw, TIMING)
-        side = hand_of_beat(beat)
-        catcher = hand_of_beat(self.timeline.lands(beat, throw))
-        if is_crossing_even(throw):   # a sync crossing flies in front of or behind the points (robot/switches.py)
-            from juggling_studio.robot import switches
-
-            to, td = switches.takeoff_pos(side, throw), switches.touchdown_pos(catcher, throw)
-        else:
-            to, td = self.points[side][0], self.points[catcher][1]
-        return to, TIMING.takeoff_velocity(throw_height(throw), to, td)
-
-    def _touchdown_point(self, side: str, throw: int | str, ball: int | None = None) -> np.ndarray:
-        """Where an incoming `throw` caught by `side` was aimed: the nominal touchdown point, or where
-        the avoidance placed `ball`'s throw."""
-        placed = (self.placer.placement(self.flights[ball].thrown)
-                  if self.placer is not None and ball is not None else None)
-        if placed is not None:
-            return np.array(placed.touchdown)
-        if is_crossing_even(throw):
-            from juggling_studio.robot import switches
-
-            return switches.touchdown_pos(side, throw)
-        return self.points[side][1]
-
-    def _nominal_arc(self, beat: int, throw: int | str) -> tuple[float, np.ndarray, np.ndarray]:
-        p, v = self._takeoff(beat, throw)
-        return self.timeline.time(beat), p, v
-
-    @staticmethod
-    def _arc_at(arc: tuple[float, np.ndarray, np.ndarray], t: float) -> tuple[np.ndarray, np.ndarray]:
-        t0, p, v = arc
-        return ballistic(p, v, t - t0)
-
-    def _set_ball(self, ball: int, p: np.ndarray, v: np.ndarray) -> None:
-        a, dof = self.scene.ball_qpos[ball], self.scene.ball_dof[ball]
-        self.data.qpos[a:a + 3] = p
-        self.data.qpos[a + 3:a + 7] = (1.0, 0.0, 0.0, 0.0)
-        self.data.qvel[dof:dof + 3] = v
-        self.data.qvel[dof + 3:dof + 6] = 0.0
-
     # ------------------------------------------------------------------ planning
     def _plan(self, side: str, q0, qd0, qdd0, prev: int, nxt: int, incoming, inc_throw: int | None,
               others: list, beat: int, long: bool = False) -> PlanLike:
@@ -603,13 +317,6 @@ class Juggler:
         return rq[i:i + count], rqd[i:i + count], rqdd[i:i + count]
 
     # ------------------------------------------------------------------ the beat
-    def _ball_state(self, ball: int) -> tuple[np.ndarray, np.ndarray]:
-        a, dof = self.scene.ball_qpos[ball], self.scene.ball_dof[ball]
-        return self.data.qpos[a:a + 3].copy(), self.data.qvel[dof:dof + 3].copy()
-
-    def _site(self, side: str) -> np.ndarray:
-        return self.data.site_xpos[self.scene.hand_site[side]]
-
     def _on_beat(self) -> None:
         """The takeoffs of this instant: one slot in vanilla, both hands' in sync. Every hand catches and
         throws before any plans, so that a plan sees the balls the other hand has just released."""
@@ -742,24 +449,6 @@ class Juggler:
         fl = self.flights[ball]
         return self.world.estimate(now, ball, exact, self._arc_at(self._nominal_arc(fl.thrown, fl.throw), now))
 
-    def _measure_launches(self, k: int, now: float) -> None:
-        """Each ball thrown one beat ago, now in free flight: its launch velocity (the flight traced back
-        to the takeoff) against the nominal v_TO (eq. 1), per throw height. Why: the contact release
-        adds an error the planner does not model (~0.13 m/s for a 9, which then lands 25 cm off; the
-        paper's Fig. 7 sees the same growth with height); this separates it from the flight itself."""
-        sites = [self._site(s) for s in SIDES]
-        measured = self.timeline.launch_slots(k)   # vanilla: one beat ago; sync: the previous instant
-        for b in self.active:
-            fl = self.flights[b]
-            if fl.thrown not in measured or fl.thrown < 0 or throw_height(fl.throw) < 3 or fl.hit is not None:
-                continue
-            p, v = self._ball_state(b)
-            if min(float(np.linalg.norm(p - site)) for site in sites) < LAUNCH_CLEARANCE:
-                continue   # touching or about to touch a hand: not a free flight
-            v_launch = v - GRAVITY * (now - self.timeline.time(fl.thrown))
-            _, v_nominal = self._takeoff(fl.thrown, fl.throw)
-            self.stats.launch(fl.throw, float(np.linalg.norm(v_launch - v_nominal)))
-
     def _touchdown_time(self, fl: Flight) -> float:
         return self.timeline.touchdown_time(fl.thrown, fl.due, fl.throw)
 
@@ -818,76 +507,6 @@ class Juggler:
                     if self.timeline.step(fl.thrown) + guard <= frame and t < self._touchdown_time(fl):
                         self.world.observe(t, b, self.data.qpos[sc.ball_qpos[b]:sc.ball_qpos[b] + 3])
 
-    def _sample_tracking_error(self) -> None:
-        """Joint tracking error every CHECK_EVERY steps (the per-step check costs a numpy op a step)."""
-        err = 0.0
-        for s in self.scene.order:
-            start, rq, _, _ = self.ref[s]
-            i = self.step - start
-            if i < len(rq):
-                sl = self.scene.side_dofs(s)
-                err = max(err, float(np.max(np.abs(self.data.qpos[self.scene.arm_qpos[sl]] - rq[i]))))
-        self.controller.max_error = max(self.controller.max_error, err)
 
-    def _scan_flight_contacts(self, now: float) -> set[tuple[int, str]]:
-        """Remember a ball touched by an arm or funnel in mid-flight (what constraints (9)-(11) are
-        for). Contacts last several milliseconds, so a scan every CHECK_EVERY steps sees most.
-        Returns the (ball, side) pairs in contact now."""
-        touching = set(self.contact_maps.ball_arm(self.data))
-        for ball, side in touching:
-            fl = self.flights.get(ball)
-            if fl is None:
-                continue
-            t_off = self.timeline.time(fl.thrown)
-            if fl.hit is None and t_off + FLIGHT_GUARD < now < self._touchdown_time(fl) - APPROACH_GUARD:
-                fl.hit = (now, side)
-                self.world.hit(ball)
-        return touching
-
-    def _check_balls_now(self) -> None:
-        d, sc = self.data, self.scene
-        now = self.time
-        # after mj_step the body and site poses are those of the step's start (mj_step1 computed them
-        # before the integration): at 9 m/s the hand site lagged its ball by 9 mm. Recompute (~5 us).
-        mujoco.mj_kinematics(self.model, d)
-        # MuJoCo resets the state by itself when it diverges: that must end the run, loudly
-        if any(d.warning[w].number for w in _DIVERGED):
-            self._fail(None, "right", "the physics diverged (MuJoCo reset the state)", kind="physics")
-            return
-        touching = self._scan_flight_contacts(now)
-        self.encounters.check(np.array([d.qpos[sc.ball_qpos[b]:sc.ball_qpos[b] + 3] for b in self.active]))
-        for b in self.active:
-            z = d.qpos[sc.ball_qpos[b] + 2]
-            fl = self.flights[b]
-            if z < FLOOR_Z:
-                how = (f"hit the floor after being hit by the {fl.hit[1]} arm in flight at t = {fl.hit[0]:.2f} s"
-                       if fl.hit is not None else
-                       "hit the floor after bouncing out of the funnel" if fl.seen_in_hand else
-                       f"hit the floor after bouncing off the funnel rim (closest {1000 * fl.closest:.0f} mm)"
-                       if fl.closest < RIM_REACH else "hit the floor")
-                if fl.hit is not None:
-                    self.stats.touched(fl.throw, caught=False)
-                self._drop(b, hand_of_beat(fl.due), how)
-                return
-            thrown_step = self.timeline.step(fl.thrown)
-            if not fl.left_hand and fl.thrown >= 0 and thrown_step < self.step:
-                # out of the thrower's funnel and touching no arm: the ball flies (a failed even throw
-                # stays in its funnel and would otherwise be "caught" at its due beat)
-                thrower = hand_of_beat(fl.thrown)
-                away = float(np.linalg.norm(d.qpos[sc.ball_qpos[b]:sc.ball_qpos[b] + 3] - self._site(thrower)))
-                fl.left_hand = away > IN_HAND and not any(ball == b for ball, _ in touching)
-            if now >= self._touchdown_time(fl) - 0.03 and thrown_step < self.step:
-                rel = d.qpos[sc.ball_qpos[b]:sc.ball_qpos[b] + 3] - self._site(hand_of_beat(fl.due))
-                dist = float(np.linalg.norm(rel))
-                if fl.last_rel is not None:  # closest point of the straight path since the last check
-                    seg = rel - fl.last_rel
-                    u = float(np.clip(-np.dot(fl.last_rel, seg) / max(float(np.dot(seg, seg)), 1e-12), 0, 1))
-                    fl.closest = min(fl.closest, float(np.linalg.norm(fl.last_rel + u * seg)))
-                fl.last_rel = rel.copy()
-                fl.closest = min(fl.closest, dist)
-                if abs(now - self._touchdown_time(fl)) < 0.5 * self.h:  # checks fall on touchdowns
-                    self.stats.catch_offset(fl.throw, dist)
-                fl.seen_in_hand |= dist < IN_HAND
-
-
-__all__ = ["Juggler", "SimEvent", "Drop", "RunStats", "asdict"]
+__all__ = ["Juggler", "SimEvent", "Drop", "Flight", "RunStats", "TIMING", "asdict", "default_planner_factory",
+           "long_cycle_planner", "switch_points", "SIDES"]
