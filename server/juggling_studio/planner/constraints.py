@@ -33,6 +33,17 @@ N_BALL_SLOTS = 5            # slot 0: the incoming ball; 1..4: the nearest other
 ALPHA = math.radians(20.0)  # funnel slope angle (paper III-A)
 ROLLOUT_MARGIN = 1.0        # m/s^2 of pull into the funnel kept beyond the edge of (12): a 2 caught at
                             # zero relative speed, held exactly at the edge, drifted out (walk seed 3)
+# A flat catch (the sync 2x, 65-75 deg from the vertical at its touchdown; every vanilla throw arrives within
+# 44 deg of it) is made with the funnel tilted ~60 deg, where gravity alone pulls a ball down the lower wall
+# at ~1 m/s^2 and the optimum holds (12) at its edge all dwell. The ball rebounds off the seat at up to
+# ~0.6 m/s (a 3.6-4 m/s catch), and at that pull it climbed 40 mm up the wall and was still moving at the
+# release (the 2x left 0.47 m/s off, a 6 0.17 m/s: sync walks, docs/simulation.md). FLAT_ROLLOUT_MARGIN brings
+# a 0.6 m/s rebound back to the seat within the dwell (2 * 0.6 / 0.24 s = 5 m/s^2 along a wall 20 deg off).
+FLAT_CATCH_DEG = 55.0       # incoming ball this far or more from the vertical at its touchdown: a flat catch
+FLAT_ROLLOUT_MARGIN = 6.0   # m/s^2: (12)'s margin over the dwell of a flat catch
+# Bounds no vanilla library triple meets (its nominal arrivals are all below FLAT_CATCH_DEG: a test checks it):
+# they key the sync triples' library only (warm_starts.bounds_hash), so the vanilla one stays as it is.
+SYNC_ONLY_BOUNDS = frozenset({"FLAT_CATCH_DEG", "FLAT_ROLLOUT_MARGIN"})
 ROLLOUT_EPS = 1e-2          # (m/s^2)^2: smoothed |g - x_dd|, defined where x_dd = g (facts.md)
 TAKEOFF_AXIS_DEG = 15.0     # funnel axis within this of the takeoff velocity
 # Approach axis (7'): the ball's velocity relative to the hand within this of -e_h before touchdown.
@@ -99,6 +110,7 @@ class CycleContext:
     q_lower: np.ndarray
     q_upper: np.ndarray
     touchdown_speed: float = 0.0    # |b_d| of the incoming ball at the nominal touchdown
+    touchdown_descent: float = 0.0  # deg between b_d there and straight down (0: falling vertically)
 
     @property
     def catches(self) -> bool:
@@ -316,10 +328,16 @@ def _horizontal_bounds(c: CycleContext, k: int) -> Bounds | None:
     return np.array([-INF]), np.array([horizontal_distance(KNOT_TIMES[k]) ** 2])
 
 
+def descent_deg(b_d: np.ndarray) -> float:
+    """Angle between a ball's velocity and straight down, deg (0: falling vertically, 90: flying level)."""
+    return math.degrees(math.atan2(float(np.linalg.norm(b_d[:2])), -float(b_d[2])))
+
+
 def _rollout_bounds(c: CycleContext, k: int) -> Bounds | None:
     if not c.catches:
         return None
-    return np.array([-INF]), np.array([-ROLLOUT_MARGIN])
+    flat = c.touchdown_descent >= FLAT_CATCH_DEG
+    return np.array([-INF]), np.array([-(FLAT_ROLLOUT_MARGIN if flat else ROLLOUT_MARGIN)])
 
 
 def _joint_pos_bounds(c: CycleContext, k: int) -> Bounds | None:

@@ -22,7 +22,7 @@ import numpy as np
 from juggling_studio.planner import BallArc, CycleRequest
 from juggling_studio.planner import between_knots
 from juggling_studio.planner.constraints import (
-    CHOICE_NAMES, CONSTRAINTS, D_NEAR, N_BALL_SLOTS, CycleContext, constraint_names,
+    CHOICE_NAMES, CONSTRAINTS, D_NEAR, N_BALL_SLOTS, CycleContext, constraint_names, descent_deg,
 )
 from juggling_studio.planner.compile import build_in_background, compiled_library, library_path, note_ready
 from juggling_studio.planner.hand import HandModel, from_robot
@@ -226,9 +226,13 @@ class Planner:
             b_to, v_to = _vec("takeoff.p", takeoff.p, 3), _vec("takeoff.v", takeoff.v, 3)
         p[P_DIR:P_DIR + 3] = v_to / np.linalg.norm(v_to) if req.next_throw else np.array([0, 0, 1.0])
         p[P_NOMINAL:P_NOMINAL + NZ] = np.concatenate(self.nominal_start(req.next_throw, takeoff))
-        speed = float(np.linalg.norm(req.incoming.at(T_TD)[1])) if req.incoming is not None else 0.0
+        speed, descent = 0.0, 0.0
+        if req.incoming is not None:
+            b_d = np.asarray(req.incoming.at(T_TD)[1], float)
+            speed = float(np.linalg.norm(b_d))
+            descent = descent_deg(b_d)
         ctx = CycleContext(req.prev_throw, inc_throw, req.next_throw, b_to, v_to, active,
-                           in_hand, self.hand.q_lower, self.hand.q_upper, speed)
+                           in_hand, self.hand.q_lower, self.hand.q_upper, speed, descent)
         return ctx, p, inc_throw
 
     def _nearest_others(self, others: list[BallArc], x0: np.ndarray) -> list[BallArc]:
@@ -585,9 +589,10 @@ class Planner:
     def _library_file(self, sync: bool = False):
         """The vanilla triples' file, or the sync triples' (those with a crossing even): apart, so that
         code that knows no crossing evens never reads one; the sync file's name carries the crossing
-        geometry its solutions were made for."""
+        geometry and the sync-only bounds its solutions were made for."""
         if sync:
-            return cache_dir() / "planner" / f"library_sync{crossing_geometry_key()}_{self._library_key}.npz"
+            tag = f"{crossing_geometry_key()}{bounds_hash(sync_only=True)}"
+            return cache_dir() / "planner" / f"library_sync{tag}_{self._library_key}.npz"
         return cache_dir() / "planner" / f"library_{self._library_key}.npz"
 
     def _load_library(self) -> None:

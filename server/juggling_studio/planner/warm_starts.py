@@ -51,16 +51,18 @@ def parse_key(base: str) -> tuple:
             tuple(s.replace("~", "-") for s in parts[4:]))
 
 
-def bounds_hash() -> str:
+def bounds_hash(sync_only: bool = False) -> str:
     """The constants the rows' bounds are made of (constraints.py: distances, angles, margins). They
     are not in the compiled problem, but the library's solutions depend on them: a change of one (the
-    released ball's 0.09 -> 0.10 m) must not leave runs warm-started from the old optima."""
+    released ball's 0.09 -> 0.10 m) must not leave runs warm-started from the old optima. `sync_only`: the
+    hash of the constants only sync triples meet (constraints.SYNC_ONLY_BOUNDS), which the other leaves out."""
     import hashlib
     import json
 
     from juggling_studio.planner import constraints
 
-    values = {k: v for k, v in vars(constraints).items() if k.isupper() and isinstance(v, (int, float))}
+    values = {k: v for k, v in vars(constraints).items() if k.isupper() and isinstance(v, (int, float))
+              and (k in constraints.SYNC_ONLY_BOUNDS) == sync_only}
     return hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()[:8]
 
 
