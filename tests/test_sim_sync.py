@@ -109,6 +109,18 @@ def test_both_hands_throw_at_once_and_the_x_decides_the_catching_hand(libraries)
     assert checked >= 6   # 6x from either hand, caught by the other; the 4s by the thrower
 
 
+def test_a_sync_walk_juggles_on_through_its_flat_catches(libraries) -> None:
+    """Seed 1's walk dropped after 15 catches: the left hand caught a 2x after its 8x, and in the ~60 deg
+    tilted funnel (roll-out held at its 1 m/s^2 edge) the ball rebounded 40 mm up the wall, left 0.47 m/s off
+    and hit the right funnel (170 mm from its touchdown point). A flat catch's dwell now pulls harder
+    (tests/test_planner_flat_catch.py): the walk goes on and its 2x come down where they were aimed."""
+    result = execute_run(RunConfig(kind="walk", patterns=(), balls=4, max_height=8, catches=30, seed=1, sync=True),
+                         write=False)
+    assert result.completed and result.drops == 0, result.drop_events
+    assert result.catches_by_throw["2x"] >= 3
+    assert result.touchdown_error_mm["2x"]["max"] < 30.0, result.touchdown_error_mm
+
+
 def test_a_sync_walk_stopped_and_resumed_ends_in_the_state_of_the_straight_walk(libraries) -> None:
     straight = execute_run(WALK, write=False)
     assert straight.completed, straight.drop_events
