@@ -35,7 +35,7 @@ ROLLOUT_MARGIN = 1.0        # m/s^2 of pull into the funnel kept beyond the edge
                             # zero relative speed, held exactly at the edge, drifted out (walk seed 3)
 # A flat catch (the sync 2x, 65-75 deg from the vertical at its touchdown; every vanilla throw arrives within
 # 44 deg of it) is made with the funnel tilted ~60 deg, where gravity alone pulls a ball down the lower wall
-# at ~1 m/s^2 and the optimum holds (12) at its edge all dwell. The ball rebounds off the seat at up to
+# at ~1.7 m/s^2 (g cos 80 deg) and the optimum holds (12) at its edge all dwell. The ball rebounds off the seat at up to
 # ~0.6 m/s (a 3.6-4 m/s catch), and at that pull it climbed 40 mm up the wall and was still moving at the
 # release (the 2x left 0.47 m/s off, a 6 0.17 m/s: sync walks, docs/simulation.md). FLAT_ROLLOUT_MARGIN brings
 # a 0.6 m/s rebound back to the seat within the dwell (2 * 0.6 / 0.24 s = 5 m/s^2 along a wall 20 deg off).
