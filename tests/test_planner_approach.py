@@ -61,6 +61,19 @@ def test_recorded_pass_through_is_found_and_repaired_without_pre_touchdown() -> 
     assert abs(fine_depth(planner, plan, req.incoming) - check["depth"]) < 0.002
 
 
+def test_repair_starts_from_the_first_plan_and_finds_the_same_optimum() -> None:
+    """The repair's SQP starts from the first plan's solution (same start, same ball, one row fewer); solved
+    without that hint, from the planner's own chain, the repaired problem has the same optimum."""
+    planner = default_planner("left")
+    req = recorded_request()
+    plan = planner.plan(req)
+    assert plan.approach["repaired"] and plan.warm_start == "hint", plan.warm_start
+    fresh = default_planner("left")
+    alone = fresh.plan(replace(req, disabled=frozenset({"pre-touchdown"})))
+    assert alone.success and alone.warm_start != "hint"
+    assert np.max(np.abs(alone.jerk - plan.jerk)) < 1e-3 * max(1.0, float(np.max(np.abs(plan.jerk))))
+
+
 def test_check_agrees_with_fine_sampling_on_the_unrepaired_plan(monkeypatch) -> None:
     monkeypatch.setattr(solver, "REPAIRED_PRESETS", frozenset())
     planner = default_planner("left")

@@ -53,7 +53,7 @@ class Plan:
     xd: np.ndarray
     xdd: np.ndarray
     e_h: np.ndarray        # (25, 3) funnel axis
-    warm_start: str = ""   # "library", "neighbour" or "lq"
+    warm_start: str = ""   # the try that solved it: "previous", "library", "continuation", "hint", "lq", "neighbour"
     attempts: int = 1
     solve_cpu_ms: float = 0.0   # CPU time of the solver calls (wall time above includes waiting for a core)
     eval_ms: float = 0.0        # of solve_ms: the compiled derivative evaluations (the rest is IPOPT itself)

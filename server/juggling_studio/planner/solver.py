@@ -247,8 +247,9 @@ class Planner:
         return [a for _, _, a in scored[:N_BALL_SLOTS - 1]]
 
     # ---- solving ---------------------------------------------------------------------------
-    def plan(self, req: CycleRequest, warm: str = "auto") -> Plan:
-        """Solve one cycle. warm: "auto" (library, else LQ), "lq" (cold), or "library"."""
+    def plan(self, req: CycleRequest, warm: str = "auto", hint: Solution | None = None) -> Plan:
+        """Solve one cycle. warm: "auto" (library, else LQ), "lq" (cold), or "library". `hint`: a solution of
+        nearly this problem (the same start and ball), tried first by the SQP (an approach repair's first plan)."""
         ctx, p, inc = self.context(req)
         with self._lock:
             cold, warm_solver, sqp = self._cold, self._warm, self._sqp
@@ -266,7 +267,8 @@ class Planner:
         # the SQP from each stored solution first (a few ms each), then IPOPT: from the previous one,
         # else cold from the LQ guess (where the library's start state is far from this one, cold IPOPT
         # beat warm IPOPT from the library: walk requests, 24 against 78 ms CPU median, the same optima)
-        tries = [("previous-sqp", recent)] if recent is not None else []
+        tries = [("hint-sqp", hint)] if hint is not None else []
+        tries += [("previous-sqp", recent)] if recent is not None else []
         tries += [("library-sqp", start), ("continuation-sqp", start)] if start is not None else []
         tries += [("previous", recent)] if recent is not None else []
         if start is not None:
@@ -333,6 +335,7 @@ class Planner:
             ok = stats["return_status"] in SUCCESS_STATUSES and viol <= TOL
             if ok:
                 break
+        sol = None
         if ok:
             sol = Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel(), p[:NZ].copy(),
                             p[NZ:NZ + 6].copy() if inc else None)
@@ -347,7 +350,7 @@ class Planner:
             plan.approach = self.approach_check(plan, req.incoming)
             if (plan.approach["depth"] < 0.0 and req.preset in REPAIRED_PRESETS
                     and REPAIR_DROPS <= enforced):
-                plan = self._repair(req, plan)
+                plan = self._repair(req, plan, sol)
         plan = between_knots.check_and_repair(self, req, plan)   # every ball vs the funnel between knots
         return plan
 
@@ -449,9 +452,11 @@ class Planner:
                          evaluated, viol)
         return found, (time.perf_counter() - t0) * 1e3, (time.process_time() - c0) * 1e3
 
-    def _repair(self, req: CycleRequest, first: Plan) -> Plan:
-        """Solve again without REPAIR_DROPS; keep whichever plan keeps the ball higher above the seat."""
-        fixed = self.plan(replace(req, disabled=frozenset(req.disabled) | REPAIR_DROPS))
+    def _repair(self, req: CycleRequest, first: Plan, solution: Solution | None) -> Plan:
+        """Solve again without REPAIR_DROPS; keep whichever plan keeps the ball higher above the seat. The first
+        plan's solution is the SQP's first warm start: the same start and ball, fewer rows (a few iterations,
+        where the chain from the library's start took up to ~400 ms of fallbacks in walks)."""
+        fixed = self.plan(replace(req, disabled=frozenset(req.disabled) | REPAIR_DROPS), hint=solution)
         first.approach["repaired"] = False
         if not fixed.success or fixed.approach["depth"] <= first.approach["depth"]:
             return first
