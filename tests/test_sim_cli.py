@@ -114,3 +114,16 @@ def test_throw_streams_follow_requests() -> None:
     assert [c.next_throw() for _ in range(50)] != walk
     one = ThrowStream(1)  # no request: the shortest 1-free loop through the ground state, never the 1 cascade
     assert [one.next_throw() for _ in range(4)] == [2, 0, 2, 0] and one.handed_out == 4
+
+
+def test_bench_sim_accounts_for_the_loop(tmp_path) -> None:
+    """`bench sim` replays the very steps raw and splits the loop's CPU a beat into physics, planning and the rest."""
+    from juggling_studio.sim.bench import bench_sim
+
+    (row,) = bench_sim(seconds=0.96, patterns=("3",))
+    assert row["catches"] > 0 and row["drops"] == 0
+    assert 0.0 < row["ratio"] and 0.0 < row["cpu_ratio"] < 1.0   # the loop does the physics and more
+    beat = row["beat_cpu_ms"]
+    assert beat["raw_physics"] > 0.0 and beat["planning"] > 0.0
+    # the three parts add up to the loop's CPU a beat: the raw physics over it is the CPU ratio
+    assert abs(beat["raw_physics"] / sum(beat.values()) - row["cpu_ratio"]) < 0.02 or beat["control_and_checks"] == 0.0

@@ -216,9 +216,11 @@ def _bench(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(rows, indent=1))
         return 0
-    print(f"{'pattern':>8} {'balls':>5} {'loop x RT':>10} {'raw mj_step x RT':>17} {'ratio':>6} "
-          f"{'plan ms':>8} {'ctrl+phys us/step':>18} {'catches':>8} {'drops':>6}")
+    print(f"{'pattern':>8} {'balls':>5} {'loop x RT':>10} {'raw mj_step x RT':>17} {'ratio':>6} {'cpu ratio':>9} "
+          f"{'plan ms':>8} {'ctrl+phys us/step':>18} {'catches':>8} {'drops':>6}   CPU ms a beat: raw / plan / rest")
     for r in rows:
+        b = r["beat_cpu_ms"]
         print(f"{r['pattern']:>8} {r['balls']:>5} {r['loop_rtf']:>10.1f} {r['raw_rtf']:>17.1f} "
-              f"{r['ratio']:>6.2f} {r['plan_ms_mean']:>8.1f} {r['step_us']:>18.1f} {r['catches']:>8} {r['drops']:>6}")
+              f"{r['ratio']:>6.2f} {r['cpu_ratio']:>9.2f} {r['plan_ms_mean']:>8.1f} {r['step_us']:>18.1f} {r['catches']:>8} "
+              f"{r['drops']:>6}   {b['raw_physics']:.1f} / {b['planning']:.1f} / {b['control_and_checks']:.1f}")
     return 0

@@ -266,7 +266,7 @@ class Juggler(SessionStart, ThrowGeometry, BallWatch):
                            qdd0=np.asarray(qdd0, float), prev_throw=prev, next_throw=nxt, incoming=arc,
                            others=[BallArc(0.0, p, v) for p, v in others], preset=self.preset,
                            disabled=self.disabled, **extra)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             if long and side not in self.long_planners:
                 self.long_planners[side] = self._long_factory(side)
@@ -274,6 +274,7 @@ class Juggler(SessionStart, ThrowGeometry, BallWatch):
         finally:
             self._last_plan_wall = time.perf_counter() - t0
             self.plan_wall += self._last_plan_wall
+            self.plan_cpu += time.process_time() - c0
         self.stats.plan(plan)
         return plan
 

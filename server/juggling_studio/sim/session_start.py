@@ -56,6 +56,7 @@ class SessionStart:
         self.ref: dict[str, tuple[int, np.ndarray, np.ndarray, np.ndarray]] = {}
         self.stats = RunStats()
         self.plan_wall = 0.0
+        self.plan_cpu = 0.0   # the process's CPU seconds in planning (bench sim: robust to the machine's load)
         self.world.reset()
         self.controller.max_error = 0.0
         # right hand: takeoff of beat 0 (throw a_0) with its ball moving along
