@@ -132,6 +132,12 @@ class Planner:
             # (the crossing evens' postures only when a sync pattern first throws one)
             for throw in THROW_HEIGHTS:
                 self.hand.q_touchdown[throw], self.hand.q_takeoff[throw]
+            # and the scenarios' incoming balls (`_scenario_ball`, a continuation's): made on first use, their
+            # search took 1.4 s inside a walk's first continuation plan (once a process: every resumed segment)
+            from juggling_studio.planner.scenarios import scenarios
+
+            if grid.is_default:
+                scenarios()
         # issue 12: optional constraints (dynamics_constraints.limit_constraints) make a separate problem
         self.problem = Problem(self.hand, CONSTRAINTS + tuple(extra_constraints), grid)
         self._names = frozenset(c.name for c in self.problem.constraints)

@@ -33,6 +33,9 @@ from juggling_studio.planner.problem import NZ, Problem
 MAX_ITER = 10
 MAX_ITER_CONVERGING = 24    # iterations allowed while the steps still shrink (contracting, not wandering)
 CONTRACTING = 0.7           # each of the last steps at most this fraction of the one before
+WINDOW, WINDOW_RATE = 4, 0.5   # or: the step shrank by half over the last 4 iterations, the linearised violation
+                               # with it (a linear rate with one step up now and then: walk requests from the
+                               # library converged in 12-13 iterations, 4-6x cheaper than the IPOPT after them)
 STEP_TOL = 1e-5             # largest change of a knot acceleration at convergence, relative to the largest
                             # one (at least 1 rad/s^2): a degenerate active set can make the steps cycle at
                             # ~2e-4 rad/s^2 on accelerations of ~50, where an absolute 1e-5 never ends
@@ -246,10 +249,14 @@ class Sqp:
 
 
 def _contracting(trace: list[tuple[float, float, int]]) -> bool:
-    """The last three steps shrank by CONTRACTING each: the iterates converge, only slowly (walk
+    """The last three steps shrank by CONTRACTING each, or the step by WINDOW_RATE over WINDOW iterations with the
+    linearised violation: the iterates converge, only slowly (walk
     requests far from the warm start took 11-14 iterations; those that wander never contract)."""
     steps = [t[0] for t in trace[-3:]]
-    return len(steps) == 3 and steps[2] <= CONTRACTING * steps[1] and steps[1] <= CONTRACTING * steps[0]
+    if len(steps) == 3 and steps[2] <= CONTRACTING * steps[1] and steps[1] <= CONTRACTING * steps[0]:
+        return True
+    return (len(trace) > WINDOW and trace[-1][0] <= WINDOW_RATE * trace[-1 - WINDOW][0]
+            and trace[-1][1] <= trace[-1 - WINDOW][1])
 
 
 def _convexify(hu: np.ndarray, grad: np.ndarray, a_act: np.ndarray, r_act: np.ndarray, first: int = 0):
