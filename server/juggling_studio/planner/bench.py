@@ -78,22 +78,43 @@ def scenario_table(side: str, sync: bool = False) -> tuple[dict[tuple, Scenario]
     return (sync_scenarios(side), sync_ball_arcs) if sync else (scenarios(), ball_arcs)
 
 
+SAVE_EVERY_S = 60.0   # seconds between a library build's saves (a file of 422 triples is ~20 MB; a `full` build
+                      # takes ~15 s and saves once, a full+limits one ~10 s a triple)
+
+
 def build_library(planner: Planner, hands: dict[str, HandModel], preset: str, progress=None,
-                  sync: bool = False) -> float:
-    """Solve every missing triple from the nominal takeoff state (cold, LQ guess); save; seconds taken."""
+                  sync: bool = False, keys=None, save_every_s: float = SAVE_EVERY_S) -> float:
+    """Solve every missing triple (of `keys`, default all) from the nominal takeoff state (cold, LQ guess);
+    seconds taken. Resumable: the library is saved every `save_every_s` seconds and when the build ends or
+    is stopped, with the triples that found no solution (`planner.failed`), which a build does not try
+    again; so a build stopped and started again makes the library one straight build makes."""
     t0 = time.perf_counter()
     table, arcs_of = scenario_table(planner.side, sync)
-    todo = [k for k in table if (k[0], k[1], k[2], preset, ()) not in planner.library]
-    for key in todo:
-        sc = table[key]
-        inc, others = arcs_of(sc, hands, planner.side)
-        q0, qd0, qdd0 = planner.nominal_start(sc.prev)
-        planner.plan(CycleRequest(planner.side, q0, qd0, qdd0, sc.prev, sc.next, inc, others, preset=preset,
-                                  incoming_throw=sc.incoming or None), warm="lq")
-        if progress:
-            progress(1)
-    if todo:
-        planner.save_library(sync=True if sync else None)
+    unknown = [k for k in (keys or ()) if tuple(k) not in table]
+    if unknown:
+        raise ValueError(f"no scenario for the triple(s) {unknown}: a (prev, incoming, next) of "
+                         f"{'sync' if sync else 'vanilla'} siteswaps")
+    lib_keys = [(k[0], k[1], k[2], preset, ()) for k in (table if keys is None else keys)]
+    todo = [k for k in lib_keys if k not in planner.library and k not in planner.failed]
+    saved, unsaved = time.perf_counter(), 0
+    try:
+        for key in todo:
+            sc = table[key[:3]]
+            inc, others = arcs_of(sc, hands, planner.side)
+            q0, qd0, qdd0 = planner.nominal_start(sc.prev)
+            plan = planner.plan(CycleRequest(planner.side, q0, qd0, qdd0, sc.prev, sc.next, inc, others,
+                                             preset=preset, incoming_throw=sc.incoming or None), warm="lq")
+            if key not in planner.library:
+                planner.failed[key] = plan.status
+            unsaved += 1
+            if time.perf_counter() - saved >= save_every_s:
+                planner.save_library(sync=True if sync else None)
+                saved, unsaved = time.perf_counter(), 0
+            if progress:
+                progress(1)
+    finally:
+        if unsaved:
+            planner.save_library(sync=True if sync else None)
     return time.perf_counter() - t0
 
 

@@ -29,7 +29,7 @@ from juggling_studio.planner.hand import HandModel, from_robot
 from juggling_studio.planner.errors import PlanningError
 from juggling_studio.planner.lq_guess import LQGuess
 from juggling_studio.planner.warm_starts import (
-    Solution, bounds_hash, is_sync_key, load_entries, problem_hash, save_entries, triple_distance,
+    Solution, bounds_hash, is_sync_key, load_entries, load_failures, problem_hash, save_entries, triple_distance,
 )
 from juggling_studio.planner.plan import ConstraintRecord, Plan
 from juggling_studio.planner.problem import BLOCKS, NP, NZ, P_DIR, P_NOMINAL, Problem
@@ -149,6 +149,7 @@ class Planner:
         self._lq = LQGuess(self.problem)
         self._fk_approach = self.hand.kinematics.map(len(APPROACH_TIMES))
         self._library: dict[tuple, Solution] = {}
+        self.failed: dict[tuple, str] = {}   # library keys a build found no solution for -> status
         self.recent: dict[tuple, list[Solution]] = {}   # the newest RECENT_KEPT solutions of each triple
         self._scenario_balls: dict[tuple, np.ndarray | None] = {}
         self._is_robot_hand: bool | None = None
@@ -593,14 +594,16 @@ class Planner:
     def _load_library(self) -> None:
         for sync in (False, True):   # vanilla first: the vanilla entries keep their order in the dict
             self.library.update(load_entries(self._library_file(sync)))
+            self.failed.update(load_failures(self._library_file(sync)))
 
     def save_library(self, sync: bool | None = None) -> None:
         """Write the vanilla triples' file, the sync triples' (`sync`), or both (None). A sync build writes
         the sync file only: the vanilla file, which other code versions read too, stays as it was."""
         for which in ((False, True) if sync is None else (sync,)):
             entries = {k: sol for k, sol in self.library.items() if is_sync_key(k) == which}
-            if entries or not which:
-                save_entries(self._library_file(which), entries)
+            failed = {k: status for k, status in self.failed.items() if is_sync_key(k) == which}
+            if entries or failed or not which:
+                save_entries(self._library_file(which), entries, failed)
 
 
 @functools.lru_cache(maxsize=2)

@@ -1,6 +1,7 @@
 """The warm starts' store: a solution with the start state (and ball) it was solved for, the library's
 keys (throw triple, preset, disabled rows), their distance, and the library files (npz, written
-atomically; a corrupt one reads as empty and is rebuilt)."""
+atomically; a corrupt one reads as empty and is rebuilt). A file also names the triples a build tried and
+found no solution for (with IPOPT's status), so that a stopped build resumes where it was."""
 
 from __future__ import annotations
 
@@ -71,6 +72,9 @@ def problem_hash(problem: Problem) -> str:
     return hashlib.sha256(f.serialize().encode()).hexdigest()[:12]
 
 
+FAILED = "failed_"   # the prefix of a failure record's array name (not ending in "_w": older readers skip it)
+
+
 def load_entries(f: Path) -> dict[tuple, Solution]:
     """The solutions of a library file (none if it is missing or unreadable: a corrupt cache is rebuilt)."""
     entries: dict[tuple, Solution] = {}
@@ -89,10 +93,22 @@ def load_entries(f: Path) -> dict[tuple, Solution]:
     return entries
 
 
-def save_entries(f: Path, entries: dict[tuple, Solution]) -> None:
-    """Write `entries` to the library file `f` atomically."""
+def load_failures(f: Path) -> dict[tuple, str]:
+    """The triples a build found no solution for -> the solver's status (none if missing or unreadable)."""
+    if not f.exists():
+        return {}
+    try:
+        data = np.load(f, allow_pickle=False)
+        return {parse_key(name[len(FAILED):]): str(data[name]) for name in data.files if name.startswith(FAILED)}
+    except Exception:  # never fatal
+        return {}
+
+
+def save_entries(f: Path, entries: dict[tuple, Solution], failures: dict[tuple, str] | None = None) -> None:
+    """Write `entries` (and the build's `failures`, but for keys that have a solution) to `f` atomically."""
     f.parent.mkdir(parents=True, exist_ok=True)
-    arrays = {}
+    arrays = {FAILED + key_name(key): np.array(status) for key, status in (failures or {}).items()
+              if key not in entries}
     for key, sol in entries.items():
         base = key_name(key)
         arrays[base + "_w"], arrays[base + "_g"], arrays[base + "_x"] = sol.w, sol.lam_g, sol.lam_x
@@ -101,5 +117,10 @@ def save_entries(f: Path, entries: dict[tuple, Solution]) -> None:
             arrays[base + "_b"] = sol.ball
     fd, tmp = tempfile.mkstemp(dir=f.parent, suffix=".npz")
     os.close(fd)
-    np.savez(tmp, **arrays)
-    os.replace(tmp, f)
+    try:
+        np.savez(tmp, **arrays)
+        os.replace(tmp, f)
+    except BaseException:   # a build stopped mid-write keeps the last whole file, and no stray one
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
