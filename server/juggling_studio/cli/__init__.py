@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "juggling_studio.cli.planner_commands",
     "juggling_studio.cli.sim_commands",
     "juggling_studio.cli.clearance_command",
+    "juggling_studio.cli.limits_command",
     "juggling_studio.cli.campaign_commands",
     "juggling_studio.cli.serve_command",
 )
