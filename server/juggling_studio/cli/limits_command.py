@@ -59,13 +59,14 @@ def _limits(args: argparse.Namespace) -> int:
     from juggling_studio.evaluation.limits_feasibility import SIDES, measure
     from juggling_studio.evaluation.provenance import code_commit, command_line
 
+    provenance = {"commit": code_commit(), "command": command_line()}   # the code it starts on
     subjects = _subjects(args)
     sides = SIDES if args.side == "both" else (args.side,)
     try:
         answer = measure(subjects, sides, lambda total, desc: progress_bar(total, desc, "triple", mininterval=1.0))
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    answer |= {"commit": code_commit(), "command": command_line()}
+    answer |= provenance
     if args.json:
         print(json.dumps(answer, indent=1))
     else:
