@@ -66,3 +66,34 @@ def test_limits_solves_each_triple_once_and_tells_feasible_from_beyond(fresh_cac
 def test_limits_refuses_bad_input_with_the_fix(args: tuple, message: str) -> None:
     out = run(*args)
     assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
+
+
+def test_a_pattern_whose_hands_solve_in_one_assignment_only_is_told_apart() -> None:
+    """42 (right 4s, left 2s, or the other way round): the verdict per hand assignment, the peaks from the
+    assignment that solves, the binding motor with its arm and triple."""
+    from juggling_studio.evaluation.limits_feasibility import pattern_subject, verdict
+    from juggling_studio.planner.limits_bench import CycleLoad
+
+    def load(t, j2):
+        return CycleLoad(t, True, [10.0, j2, 5.0, 1.0], [1.0] * 4, [0.5, j2 / 84, 0.2, 0.1], [0.3] * 4)
+
+    subject = pattern_subject("42")
+    assert len(subject.phases) == 2
+    results = {"right": {(4, 4, 4): load((4, 4, 4), 60.0), (2, 2, 2): "Infeasible_Problem_Detected"},
+               "left": {(4, 4, 4): "Maximum_Iterations_Exceeded", (2, 2, 2): load((2, 2, 2), 30.0)}}
+    r = verdict(subject, results)
+    assert r["verdict"] == "one phase"
+    assert {(f["side"], tuple(f["triple"])) for f in r["failing"]} == {("right", (2, 2, 2)), ("left", (4, 4, 4))}
+    assert r["peak_torque"] == [10.0, 60.0, 5.0, 1.0]
+    assert r["peak_torque_at"][1] == {"side": "right", "triple": [4, 4, 4]}
+    assert r["binding"]["torque"] == {"motor": "M2", "joints": "J2/J3", "usage": 60 / 84, "side": "right",
+                                      "triple": [4, 4, 4]}
+    results["left"][(4, 4, 4)] = load((4, 4, 4), 70.0)
+    assert verdict(subject, results)["verdict"] == "one phase"   # the right arm still fails its 2s
+    results["right"][(2, 2, 2)] = load((2, 2, 2), 20.0)
+    assert verdict(subject, results)["verdict"] == "feasible"
+    results["right"][(4, 4, 4)] = results["left"][(2, 2, 2)] = "Infeasible_Problem_Detected"
+    assert verdict(subject, results)["peak_torque"] == [10.0, 70.0, 5.0, 1.0]   # right 2s, left 4s
+    results["right"][(2, 2, 2)] = "Infeasible_Problem_Detected"
+    beyond = verdict(subject, results)
+    assert beyond["verdict"] == "beyond" and beyond["peak_torque"] is None

@@ -7,7 +7,8 @@ library a run of that preset starts from. A triple that finds no solution is bey
 the solved ones, the plan is sampled every millisecond and its joint torques taken by Pinocchio's RNEA
 with the ball seated (`planner.limits_bench.cycle_load`): the peak torque per joint, and per motor the
 fraction of its limit used (torque with the rotors, and speed), the largest of which is where the limits
-bind. The rows act at the knots, so between them a usage can pass 1 by a little.
+bind; these over the triples of the hand assignments that solve (none for a pattern beyond the limits). The
+rows act at the knots, so between them a usage can pass 1 by a little.
 
 Beats alternate hands, and which hand throws the even beats depends on how a run enters the pattern,
 so both hand assignments ("phases") are checked; for an odd period they are the same. A pattern is
@@ -131,8 +132,10 @@ def verdict(subject: Subject, results: dict[str, dict[Triple, CycleLoad | str]])
                          key=lambda f: (f["side"], f["triple"]))
         phases.append({side: sorted(map(list, ph[side])) for side in ph} | {"failing": failing})
     ok = [not ph["failing"] for ph in phases]
-    loads = [(side, results[side][t]) for side in results for t in sorted(subject.triples(side))
-             if isinstance(results[side][t], CycleLoad)]
+    # the peaks of the plans it would be juggled with: the triples of its feasible phases
+    loads = sorted({(side, t): results[side][t] for ph, good in zip(subject.phases, ok) if good
+                    for side in ph for t in ph[side]}.items())
+    loads = [(side, ld) for (side, _), ld in loads]
     out = {"name": subject.name, "kind": subject.kind,
            "verdict": "feasible" if all(ok) else "one phase" if any(ok) else "beyond",
            "failing": [f for f in {(f["side"], tuple(f["triple"])): f for ph in phases for f in ph["failing"]}.values()],
