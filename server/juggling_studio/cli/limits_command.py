@@ -82,7 +82,7 @@ def table(answer: dict) -> str:
     """The answer as a readable table: a row per pattern or between run."""
     box = answer["limits"]["joint_torque_box_nm"]
     lines = [f"preset {answer['preset']}, arms: {', '.join(answer['sides'])}; peak |torque| per joint (Nm) of "
-             f"the solved triples, against one joint's limit {' / '.join(f'{b:.1f}' for b in box)} Nm",
+             f"the plans of a feasible hand assignment, against one joint's limit {' / '.join(f'{b:.1f}' for b in box)} Nm",
              f"{'pattern':>14} {'verdict':>9} {'J1':>6} {'J2':>6} {'J3':>6} {'J4':>6}  largest motor usage: torque, speed (motor usage arm(triple)) "
              "| failing triples (arm: triple status)"]
     for r in answer["subjects"]:

@@ -138,7 +138,8 @@ def verdict(subject: Subject, results: dict[str, dict[Triple, CycleLoad | str]])
     loads = [(side, ld) for (side, _), ld in loads]
     out = {"name": subject.name, "kind": subject.kind,
            "verdict": "feasible" if all(ok) else "one phase" if any(ok) else "beyond",
-           "failing": [f for f in {(f["side"], tuple(f["triple"])): f for ph in phases for f in ph["failing"]}.values()],
+           "failing": sorted({(f["side"], tuple(f["triple"])): f for ph in phases for f in ph["failing"]}.values(),
+                             key=lambda f: (f["triple"], f["side"])),
            "phases": phases, "peak_torque": None, "peak_torque_at": None, "binding": None}
     if not loads:
         return out
