@@ -106,3 +106,17 @@ def test_empty_hand_plans_carry_no_check(hands) -> None:  # noqa: F811
     planner = default_planner("right")
     plan = planner.plan(request(planner, hands, 3, 0, 0))
     assert plan.success and plan.approach is None
+
+
+def test_a_repair_key_seeds_from_the_presets_library() -> None:
+    """A key with pre-touchdown off has next to no library entries of its own: its homotopy seeds are the
+    preset's nearest triples (its own switches first), and it never triggers the whole-library build."""
+    planner = default_planner("left")
+    key = (0, 9, 7, "full", ("pre-touchdown",))
+    planner.library = {k: v for k, v in planner.library.items() if not k[4]}   # the library as a build makes it
+    near = planner._neighbours(key, None)
+    assert len(near) == 3
+    by_id = {id(v): k for k, v in planner.library.items()}
+    keys = [by_id[id(s)] for s in near]
+    assert keys[0] == (0, 9, 7, "full", ()), keys   # the same triple with every switch on: the nearest seed
+    assert all(k[3] == "full" and k[1] > 0 for k in keys), keys

@@ -306,7 +306,9 @@ class Planner:
                     continue
             if how == "neighbour":   # homotopy seeds, only when everything else failed
                 # not while uncompiled: 422 SX-evaluated solves would stall the juggling for minutes
-                if not self._neighbours(key, start) and self.auto_library and self.compiled:
+                # (never for a key with switches off: the build solves the preset's own keys only, and a repair's
+                # empty chain once spent 47 s of a million-catch walk's plan on it)
+                if not self._neighbours(key, start) and self.auto_library and self.compiled and not key[4]:
                     self._build_library(req.preset, is_sync_key(key))   # once: seeds for the hard triples (2-then-8)
                 own = self.library.get(key)
                 tries += [("library*", own)] if own is not None and own is not start else []
@@ -509,10 +511,12 @@ class Planner:
         the LQ guess fails: e.g. 2-then-8 solves from 2-then-7's solution). A vanilla triple's are
         vanilla triples only (as before the sync throws came); a sync triple's any, by height and crossing."""
         sync = is_sync_key(key)
-        near = sorted(((triple_distance(k, key), k)
-                       for k in self.library if k[3:] == key[3:] and k != key
-                       and (k[1] == 0) == (key[1] == 0) and (sync or not is_sync_key(k))), key=lambda t: t[0])
-        return [self.library[k] for _, k in near[:n] if self.library[k] is not skip]
+        # the same switches first; then the preset's others (an approach repair's key, with pre-touchdown off, has
+        # next to no entries of its own: the library is built with every constraint of the preset on)
+        near = sorted(((k[4:] != key[4:], triple_distance(k, key), k)
+                       for k in self.library if k[3] == key[3] and k != key
+                       and (k[1] == 0) == (key[1] == 0) and (sync or not is_sync_key(k))), key=lambda t: t[:2])
+        return [self.library[k] for *_, k in near[:n] if self.library[k] is not skip]
 
     @staticmethod
     def _violation(w, g, lbg, ubg, lbx, ubx) -> float:
