@@ -61,6 +61,19 @@ def test_recorded_pass_through_is_found_and_repaired_without_pre_touchdown() -> 
     assert abs(fine_depth(planner, plan, req.incoming) - check["depth"]) < 0.002
 
 
+def test_repair_starts_from_the_first_plan_and_finds_the_same_optimum() -> None:
+    """The repair's SQP starts from the first plan's solution (same start, same ball, one row fewer); solved
+    without that hint, from the planner's own chain, the repaired problem has the same optimum."""
+    planner = default_planner("left")
+    req = recorded_request()
+    plan = planner.plan(req)
+    assert plan.approach["repaired"] and plan.warm_start == "hint", plan.warm_start
+    fresh = default_planner("left")
+    alone = fresh.plan(replace(req, disabled=frozenset({"pre-touchdown"})))
+    assert alone.success and alone.warm_start != "hint"
+    assert np.max(np.abs(alone.jerk - plan.jerk)) < 1e-3 * max(1.0, float(np.max(np.abs(plan.jerk))))
+
+
 def test_check_agrees_with_fine_sampling_on_the_unrepaired_plan(monkeypatch) -> None:
     monkeypatch.setattr(solver, "REPAIRED_PRESETS", frozenset())
     planner = default_planner("left")
@@ -93,3 +106,17 @@ def test_empty_hand_plans_carry_no_check(hands) -> None:  # noqa: F811
     planner = default_planner("right")
     plan = planner.plan(request(planner, hands, 3, 0, 0))
     assert plan.success and plan.approach is None
+
+
+def test_a_repair_key_seeds_from_the_presets_library() -> None:
+    """A key with pre-touchdown off has next to no library entries of its own: its homotopy seeds are the
+    preset's nearest triples (its own switches first), and it never triggers the whole-library build."""
+    planner = default_planner("left")
+    key = (0, 9, 7, "full", ("pre-touchdown",))
+    planner.library = {k: v for k, v in planner.library.items() if not k[4]}   # the library as a build makes it
+    near = planner._neighbours(key, None)
+    assert len(near) == 3
+    by_id = {id(v): k for k, v in planner.library.items()}
+    keys = [by_id[id(s)] for s in near]
+    assert keys[0] == (0, 9, 7, "full", ()), keys   # the same triple with every switch on: the nearest seed
+    assert all(k[3] == "full" and k[1] > 0 for k in keys), keys

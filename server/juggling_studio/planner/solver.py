@@ -29,7 +29,7 @@ from juggling_studio.planner.hand import HandModel, from_robot
 from juggling_studio.planner.errors import PlanningError
 from juggling_studio.planner.lq_guess import LQGuess
 from juggling_studio.planner.warm_starts import (
-    Solution, bounds_hash, is_sync_key, load_entries, problem_hash, save_entries, triple_distance,
+    Solution, bounds_hash, is_sync_key, load_entries, load_failures, problem_hash, save_entries, triple_distance,
 )
 from juggling_studio.planner.plan import ConstraintRecord, Plan
 from juggling_studio.planner.problem import BLOCKS, NP, NZ, P_DIR, P_NOMINAL, Problem
@@ -132,6 +132,12 @@ class Planner:
             # (the crossing evens' postures only when a sync pattern first throws one)
             for throw in THROW_HEIGHTS:
                 self.hand.q_touchdown[throw], self.hand.q_takeoff[throw]
+            # and the scenarios' incoming balls (`_scenario_ball`, a continuation's): made on first use, their
+            # search took 1.4 s inside a walk's first continuation plan (once a process: every resumed segment)
+            from juggling_studio.planner.scenarios import scenarios
+
+            if grid.is_default:
+                scenarios()
         # issue 12: optional constraints (dynamics_constraints.limit_constraints) make a separate problem
         self.problem = Problem(self.hand, CONSTRAINTS + tuple(extra_constraints), grid)
         self._names = frozenset(c.name for c in self.problem.constraints)
@@ -149,6 +155,7 @@ class Planner:
         self._lq = LQGuess(self.problem)
         self._fk_approach = self.hand.kinematics.map(len(APPROACH_TIMES))
         self._library: dict[tuple, Solution] = {}
+        self.failed: dict[tuple, str] = {}   # library keys a build found no solution for -> status
         self.recent: dict[tuple, list[Solution]] = {}   # the newest RECENT_KEPT solutions of each triple
         self._scenario_balls: dict[tuple, np.ndarray | None] = {}
         self._is_robot_hand: bool | None = None
@@ -251,8 +258,9 @@ class Planner:
         return [a for _, _, a in scored[:N_BALL_SLOTS - 1]]
 
     # ---- solving ---------------------------------------------------------------------------
-    def plan(self, req: CycleRequest, warm: str = "auto") -> Plan:
-        """Solve one cycle. warm: "auto" (library, else LQ), "lq" (cold), or "library"."""
+    def plan(self, req: CycleRequest, warm: str = "auto", hint: Solution | None = None) -> Plan:
+        """Solve one cycle. warm: "auto" (library, else LQ), "lq" (cold), or "library". `hint`: a solution of
+        nearly this problem (the same start and ball), tried first by the SQP (an approach repair's first plan)."""
         ctx, p, inc = self.context(req)
         with self._lock:
             cold, warm_solver, sqp = self._cold, self._warm, self._sqp
@@ -270,7 +278,8 @@ class Planner:
         # the SQP from each stored solution first (a few ms each), then IPOPT: from the previous one,
         # else cold from the LQ guess (where the library's start state is far from this one, cold IPOPT
         # beat warm IPOPT from the library: walk requests, 24 against 78 ms CPU median, the same optima)
-        tries = [("previous-sqp", recent)] if recent is not None else []
+        tries = [("hint-sqp", hint)] if hint is not None else []
+        tries += [("previous-sqp", recent)] if recent is not None else []
         tries += [("library-sqp", start), ("continuation-sqp", start)] if start is not None else []
         tries += [("previous", recent)] if recent is not None else []
         if start is not None:
@@ -297,7 +306,9 @@ class Planner:
                     continue
             if how == "neighbour":   # homotopy seeds, only when everything else failed
                 # not while uncompiled: 422 SX-evaluated solves would stall the juggling for minutes
-                if not self._neighbours(key, start) and self.auto_library and self.compiled:
+                # (never for a key with switches off: the build solves the preset's own keys only, and a repair's
+                # empty chain once spent 47 s of a million-catch walk's plan on it)
+                if not self._neighbours(key, start) and self.auto_library and self.compiled and not key[4]:
                     self._build_library(req.preset, is_sync_key(key))   # once: seeds for the hard triples (2-then-8)
                 own = self.library.get(key)
                 tries += [("library*", own)] if own is not None and own is not start else []
@@ -337,6 +348,7 @@ class Planner:
             ok = stats["return_status"] in SUCCESS_STATUSES and viol <= TOL
             if ok:
                 break
+        sol = None
         if ok:
             sol = Solution(w, np.asarray(out["lam_g"]).ravel(), np.asarray(out["lam_x"]).ravel(), p[:NZ].copy(),
                             p[NZ:NZ + 6].copy() if inc else None)
@@ -351,7 +363,7 @@ class Planner:
             plan.approach = self.approach_check(plan, req.incoming)
             if (plan.approach["depth"] < 0.0 and req.preset in REPAIRED_PRESETS
                     and REPAIR_DROPS <= enforced):
-                plan = self._repair(req, plan)
+                plan = self._repair(req, plan, sol)
         plan = between_knots.check_and_repair(self, req, plan)   # every ball vs the funnel between knots
         return plan
 
@@ -453,9 +465,11 @@ class Planner:
                          evaluated, viol)
         return found, (time.perf_counter() - t0) * 1e3, (time.process_time() - c0) * 1e3
 
-    def _repair(self, req: CycleRequest, first: Plan) -> Plan:
-        """Solve again without REPAIR_DROPS; keep whichever plan keeps the ball higher above the seat."""
-        fixed = self.plan(replace(req, disabled=frozenset(req.disabled) | REPAIR_DROPS))
+    def _repair(self, req: CycleRequest, first: Plan, solution: Solution | None) -> Plan:
+        """Solve again without REPAIR_DROPS; keep whichever plan keeps the ball higher above the seat. The first
+        plan's solution is the SQP's first warm start: the same start and ball, fewer rows (a few iterations,
+        where the chain from the library's start took up to ~400 ms of fallbacks in walks)."""
+        fixed = self.plan(replace(req, disabled=frozenset(req.disabled) | REPAIR_DROPS), hint=solution)
         first.approach["repaired"] = False
         if not fixed.success or fixed.approach["depth"] <= first.approach["depth"]:
             return first
@@ -497,10 +511,12 @@ class Planner:
         the LQ guess fails: e.g. 2-then-8 solves from 2-then-7's solution). A vanilla triple's are
         vanilla triples only (as before the sync throws came); a sync triple's any, by height and crossing."""
         sync = is_sync_key(key)
-        near = sorted(((triple_distance(k, key), k)
-                       for k in self.library if k[3:] == key[3:] and k != key
-                       and (k[1] == 0) == (key[1] == 0) and (sync or not is_sync_key(k))), key=lambda t: t[0])
-        return [self.library[k] for _, k in near[:n] if self.library[k] is not skip]
+        # the same switches first; then the preset's others (an approach repair's key, with pre-touchdown off, has
+        # next to no entries of its own: the library is built with every constraint of the preset on)
+        near = sorted(((k[4:] != key[4:], triple_distance(k, key), k)
+                       for k in self.library if k[3] == key[3] and k != key
+                       and (k[1] == 0) == (key[1] == 0) and (sync or not is_sync_key(k))), key=lambda t: t[:2])
+        return [self.library[k] for *_, k in near[:n] if self.library[k] is not skip]
 
     @staticmethod
     def _violation(w, g, lbg, ubg, lbx, ubx) -> float:
@@ -598,14 +614,16 @@ class Planner:
     def _load_library(self) -> None:
         for sync in (False, True):   # vanilla first: the vanilla entries keep their order in the dict
             self.library.update(load_entries(self._library_file(sync)))
+            self.failed.update(load_failures(self._library_file(sync)))
 
     def save_library(self, sync: bool | None = None) -> None:
         """Write the vanilla triples' file, the sync triples' (`sync`), or both (None). A sync build writes
         the sync file only: the vanilla file, which other code versions read too, stays as it was."""
         for which in ((False, True) if sync is None else (sync,)):
             entries = {k: sol for k, sol in self.library.items() if is_sync_key(k) == which}
-            if entries or not which:
-                save_entries(self._library_file(which), entries)
+            failed = {k: status for k, status in self.failed.items() if is_sync_key(k) == which}
+            if entries or failed or not which:
+                save_entries(self._library_file(which), entries, failed)
 
 
 @functools.lru_cache(maxsize=2)
