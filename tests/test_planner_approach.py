@@ -20,8 +20,9 @@ import numpy as np
 import pytest
 
 from juggling_studio.planner import BallArc, CycleRequest
-from juggling_studio.planner import solver
-from juggling_studio.planner.solver import APPROACH_TIMES, default_planner
+from juggling_studio.planner import approach
+from juggling_studio.planner.approach import APPROACH_TIMES
+from juggling_studio.planner.solver import default_planner
 from test_planner_core import hands, request  # noqa: F401 - shared module fixtures
 
 pytestmark = pytest.mark.slow
@@ -75,7 +76,7 @@ def test_repair_starts_from_the_first_plan_and_finds_the_same_optimum() -> None:
 
 
 def test_check_agrees_with_fine_sampling_on_the_unrepaired_plan(monkeypatch) -> None:
-    monkeypatch.setattr(solver, "REPAIRED_PRESETS", frozenset())
+    monkeypatch.setattr(approach, "REPAIRED_PRESETS", frozenset())
     planner = default_planner("left")
     req = recorded_request()
     plan = planner.plan(req)

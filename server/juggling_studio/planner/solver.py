@@ -20,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 from juggling_studio.planner import BallArc, CycleRequest
-from juggling_studio.planner import between_knots
+from juggling_studio.planner import approach, between_knots
 from juggling_studio.planner.constraints import (
     CHOICE_NAMES, CONSTRAINTS, D_NEAR, N_BALL_SLOTS, CycleContext, constraint_names, descent_deg,
 )
@@ -46,21 +46,6 @@ VALID_THROWS = ALL_THROWS   # 0, 2..9, the crossing evens "2x".."8x" of sync pat
 SQP_STAGES = 5              # SQPs of the start-state continuation that comes before any IPOPT fallback
 CONTINUATION_STEPS = 4      # solves of the start-state continuation fallback (3 intermediate + final)
 TOL = 1e-6                  # largest constraint violation of a successful plan (m, m/s, rad, ...)
-# The approach check: the incoming ball's depth above the seat and the closing speed, sampled every
-# 2 ms over (7')'s window. Rows act at the knots only (20 ms apart; a 9-ball falls 19 cm in that time),
-# and some catch optima let the planned ball pass the seat between knots 10 and 12 and meet the hand
-# again at the touchdown, velocity matched: in the sim such a ball lands early and bounces out
-# (docs/simulation.md).
-APPROACH_TIMES = np.arange(T_TD - 0.04, T_TD - 1e-9, 0.002)
-# The repair of such a plan: solve the cycle again without pre-touchdown (8). With (8) the hand has to
-# move along the ball's path at knots 10 and 11; where the funnel cannot also turn within (7')'s 10 deg
-# of the ball's direction, the optimum escapes (7') by matching the ball's velocity (the cone's condition
-# is void at zero relative speed), and that is the plan whose ball passes the seat. Without (8) the two
-# recorded walk requests solve with 3.9-7.6 m/s closing speed and the ball above the seat (docs/planner.md).
-# The paper keeps (8) "as long as the hand is roughly directed toward the ball": this is where it is not.
-# Not in `baseline` and `baseline-paper` ([1]'s planner as it is), nor in `no-repair` (full without it).
-REPAIR_DROPS = frozenset({"pre-touchdown"})
-REPAIRED_PRESETS = frozenset({"full", "full+avoid", "no-rollout", "no-premature-contact", "no-takeoff-axis", "no-touchdown-axis"})
 # The SQP (sqp.py) is tried first from the solutions of the same triple (the previous one, then the
 # library's), whose active set is (nearly) the one sought; the fallbacks are IPOPT's. False: IPOPT only.
 SQP_ENABLED = True
@@ -153,7 +138,7 @@ class Planner:
             if mode == "background":
                 build_in_background(name, "ipopt", nlp, IPOPT_OPTS, self._set_solvers)
         self._lq = LQGuess(self.problem)
-        self._fk_approach = self.hand.kinematics.map(len(APPROACH_TIMES))
+        self._fk_approach = approach.kinematics(self.hand)
         self._library: dict[tuple, Solution] = {}
         self.failed: dict[tuple, str] = {}   # library keys a build found no solution for -> status
         self.recent: dict[tuple, list[Solution]] = {}   # the newest RECENT_KEPT solutions of each triple
@@ -360,10 +345,7 @@ class Planner:
         plan = self._make_plan(req, ctx, inc, enforced, p, w, evaluated, stats, total_ms, viol, ok, how, attempts)
         plan.solve_cpu_ms, plan.eval_ms = cpu_ms, eval_ms
         if ok and inc:
-            plan.approach = self.approach_check(plan, req.incoming)
-            if (plan.approach["depth"] < 0.0 and req.preset in REPAIRED_PRESETS
-                    and REPAIR_DROPS <= enforced):
-                plan = self._repair(req, plan, sol)
+            plan = approach.check_and_repair(self, req, plan, sol, enforced)   # the ball vs the seat between knots
         plan = between_knots.check_and_repair(self, req, plan)   # every ball vs the funnel between knots
         return plan
 
@@ -464,32 +446,6 @@ class Planner:
                 found = (out, {"return_status": "SQP_Converged", "iter_count": res.iterations}, res.w,
                          evaluated, viol)
         return found, (time.perf_counter() - t0) * 1e3, (time.process_time() - c0) * 1e3
-
-    def _repair(self, req: CycleRequest, first: Plan, solution: Solution | None) -> Plan:
-        """Solve again without REPAIR_DROPS; keep whichever plan keeps the ball higher above the seat. The first
-        plan's solution is the SQP's first warm start: the same start and ball, fewer rows (a few iterations,
-        where the chain from the library's start took up to ~400 ms of fallbacks in walks)."""
-        fixed = self.plan(replace(req, disabled=frozenset(req.disabled) | REPAIR_DROPS), hint=solution)
-        first.approach["repaired"] = False
-        if not fixed.success or fixed.approach["depth"] <= first.approach["depth"]:
-            return first
-        fixed.solve_ms += first.solve_ms
-        fixed.solve_cpu_ms += first.solve_cpu_ms
-        fixed.attempts += first.attempts
-        fixed.approach = {**fixed.approach, "repaired": True, "first": first.approach}
-        return fixed
-
-    def approach_check(self, plan: Plan, incoming: BallArc) -> dict:
-        """Depth of the incoming ball above the seat (m) and closing speed along the axis (m/s), their
-        minima over (7')'s window sampled every 2 ms: a negative depth means the planned ball passes
-        the seat before the touchdown."""
-        q, qd, qdd = plan.sample_many(APPROACH_TIMES)
-        x, xd, xdd, e = (np.asarray(o, float).T for o in self._fk_approach(q.T, qd.T, qdd.T))
-        b, bd = incoming.at(APPROACH_TIMES)
-        depth = np.einsum("ij,ij->i", e, b - x)
-        closing = np.einsum("ij,ij->i", e, xd - bd)
-        return {"depth": float(depth.min()), "closing": float(closing.min()),
-                "peak_acceleration": float(np.linalg.norm(xdd, axis=1).max())}
 
     def _warm_args(self, sol: Solution, p: np.ndarray) -> dict:
         """Primal-dual warm start; the stored solution is shifted by the LQ response to the change of
