@@ -3,7 +3,8 @@
 import subprocess
 import sys
 
-COMMANDS = ("bench", "check", "patterns", "transition", "graph", "plan", "run", "campaign", "plots", "serve")
+COMMANDS = ("bench", "check", "patterns", "transition", "graph", "plan", "run", "campaign", "plots", "serve", "limits",
+            "report", "clearance")
 
 
 def test_cli_help_lists_commands() -> None:
