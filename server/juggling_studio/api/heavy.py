@@ -139,7 +139,16 @@ class HeavyPool:
             self._cached_bytes -= len(old.body)
 
     def shutdown(self) -> None:
+        """Stop the worker with the server: a SIGTERM-ed `serve` left its idle worker behind, ~200 MB each, for
+        good (the executor's shutdown without waiting does not reach a worker once the server has exited)."""
         with self._lock:
-            if self._executor is not None:
-                self._executor.shutdown(wait=False, cancel_futures=True)
-                self._executor = None
+            executor, self._executor = self._executor, None
+        if executor is None:
+            return
+        workers = list(getattr(executor, "_processes", {}).values())
+        executor.shutdown(wait=False, cancel_futures=True)
+        for worker in workers:
+            worker.join(timeout=2.0)
+            if worker.is_alive():
+                worker.terminate()
+                worker.join(timeout=2.0)
