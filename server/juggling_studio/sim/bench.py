@@ -62,7 +62,7 @@ def bench_sim(seconds: float = 6.0, patterns: tuple[str, ...] = PATTERNS, warmup
             plan_ms += juggler.stats.plan_ms[n_plans:]
         catches += juggler.catches
         juggler.controller.record = None
-        beats = sim / 0.24
+        beats = sim / (juggler.spb * juggler.h)   # the scene's beat, not a typed 0.24
         raw = raw_cpu = 0.0
         steps = 0
         for state0, ctrl in segments:
