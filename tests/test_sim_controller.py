@@ -63,3 +63,35 @@ def test_analytic_derivatives_would_drift() -> None:
         ctrl.run(q, qd, qdd, track=True)
         errs.append(ctrl.max_error)
     assert errs[0] > 1e-3 > 1e-6 > errs[1], errs
+
+
+def test_compiled_step_loop_is_bit_identical_to_the_python_loop(monkeypatch) -> None:
+    """sim/step_loop.c does the Python loop's operations in its order: the same torques, the same states,
+    to the last bit (runs, checkpoints and their hashes must not depend on which loop ran), and it does run
+    here (the CI has gcc: a silent fallback would hide a broken build)."""
+    from juggling_studio.sim import step_loop
+
+    assert step_loop.run_block_fn() is not None, "the compiled step loop did not build"
+    scene = load_scene()
+    h = scene.model.opt.timestep
+    t = (np.arange(402) - 1) * h
+    qs = np.array([0.0, 1.6, 0.0, 0.3] * 2) + np.array([0.3, 0.25, 0.4, 0.5] * 2) * np.sin(12.0 * t)[:, None]
+    q, qd, qdd = discrete_reference(qs, h)
+    states, records, errors = [], [], []
+    for loop in ("c", "python"):
+        monkeypatch.setenv("JUGGLING_STUDIO_STEP_LOOP", loop)
+        d = mujoco.MjData(scene.model)
+        d.qpos[scene.qpos_slice] = q[0] + 1e-3   # start off the reference: the PD terms matter
+        d.qvel[scene.dof_slice] = qd[0]
+        ctrl = ComputedTorque(scene, d)
+        assert (ctrl._c_loop is not None) == (loop == "c")
+        ctrl.record = []
+        for k in range(0, 400, 50):
+            ctrl.run(q[k:k + 50], qd[k:k + 50], qdd[k:k + 50], track=True)
+        states.append(np.concatenate([d.qpos, d.qvel, d.qacc, d.ctrl]))
+        records.append(np.array(ctrl.record))
+        errors.append(ctrl.max_error)
+    assert records[0].shape == (400, scene.model.nu)
+    assert np.array_equal(states[0], states[1])
+    assert np.array_equal(records[0], records[1])
+    assert errors[0] == errors[1] > 0.0

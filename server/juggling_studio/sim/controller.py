@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 
 from juggling_studio.sim.scene import Scene
+from juggling_studio.sim.step_loop import as_ptr, run_block_fn
 
 KP = 2000.0
 KD = 500.0
@@ -55,6 +56,10 @@ class ComputedTorque:
         self.max_error = 0.0  # largest joint tracking error seen since the last reset (rad)
         self.record: list[np.ndarray] | None = None  # bench, replay test: set to a list to keep every step's ctrl
         self.after_step: Callable[[mujoco.MjData], None] | None = None  # called after each step (ball contacts)
+        # the same loop compiled (sim/step_loop.c); None: loop in Python (no compiler, or forced)
+        self._c_loop = run_block_fn()
+        self._c_args = (scene.model._address, data._address)
+        self._worst = np.zeros(1)
 
     def run(self, q_ref: np.ndarray, qd_ref: np.ndarray, qdd_ref: np.ndarray, track: bool = False) -> None:
         """Advance len(q_ref) physics steps, one reference row per step.
@@ -65,6 +70,9 @@ class ComputedTorque:
         kp, kd = self.kp, self.kd
         # Folding the reference terms once per block leaves 2 multiplies per step.
         ff = qdd_ref + kp * q_ref + kd * qd_ref
+        if self._c_loop is not None and self.after_step is None:
+            self._run_c(np.ascontiguousarray(ff), np.ascontiguousarray(q_ref, dtype=float), track)
+            return
         # Views into MjData made once: per step only ufuncs writing into preallocated memory
         # (each numpy call on 8 numbers costs about a microsecond; temporaries cost more).
         q, qd = d.qpos[sc.qpos_slice], d.qvel[sc.dof_slice]
@@ -93,3 +101,15 @@ class ComputedTorque:
             if after is not None:
                 after(d)
         self.max_error = worst
+
+    def _run_c(self, ff: np.ndarray, q_ref: np.ndarray, track: bool) -> None:
+        """`run` in C: one call for the whole block (an after-step callback needs the Python loop)."""
+        sc, n = self.scene, len(ff)
+        rec = np.empty((n, sc.model.nu)) if self.record is not None else None
+        self._worst[0] = self.max_error
+        self._c_loop(*self._c_args, as_ptr(ff), as_ptr(q_ref), n, ff.shape[1], self.kp, self.kd,
+                     sc.qpos_slice.start, sc.dof_slice.start, sc.act_slice.start, as_ptr(self._vec),
+                     as_ptr(self._res), as_ptr(rec), int(track), as_ptr(self._worst))
+        self.max_error = float(self._worst[0])
+        if rec is not None:
+            self.record.extend(rec)
