@@ -70,6 +70,32 @@ def test_sqp_finds_ipopts_optimum_from_a_moved_start(planner, hands, key) -> Non
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("key", TRIPLES)
+def test_a_near_start_with_its_own_multipliers_converges_in_fewer_iterations(planner, hands, key) -> None:
+    """exact_first: from a solution of nearly this problem (the start moved by a takeoff's tracking error,
+    ~1e-3 rad), the first iteration with the start's own multipliers and active set reaches the optimum
+    of the cost's-Hessian first iteration, in fewer or as many iterations (walks: mean 4.4 -> 3.8)."""
+    lib = planner.library.get((*key, "full", ()))
+    if lib is None:
+        planner.plan(_request(planner, hands, key), warm="lq")
+        lib = planner.library[(*key, "full", ())]
+    z = lib.z0 + np.concatenate([np.full(4, 1e-3), np.full(4, 5e-3), np.full(4, 0.1)])
+    req = _request(planner, hands, key, (z[:4], z[4:8], z[8:]))
+    ctx, p, _ = planner.context(req)
+    bounds = planner.problem.bounds(ctx, constraint_names("full"))
+    args = planner._warm_args(lib, p)
+    runs = {}
+    for exact in (False, True):
+        res = planner._sqp.solve(p, bounds, args["x0"], lib.lam_g, lib.lam_x, exact_first=exact)
+        assert res is not None, (key, exact, planner._sqp.why)
+        runs[exact] = res
+    assert runs[True].iterations <= runs[False].iterations, (key, runs[True].iterations, runs[False].iterations)
+    assert np.max(np.abs(runs[True].w - runs[False].w)) < 1e-4
+    fast = planner._try_sqp(planner._sqp, p, bounds, lib, exact_first=True)[0]
+    assert fast is not None and fast[4] <= 1e-6
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("pred", [(8, 8, 2), (7, 7, 2)])
 def test_sqp_continuation_reaches_a_far_start(planner, hands, pred) -> None:
     """A 2-then-7 from where a high cycle ending in a 2 leaves the arm: one SQP from the library solution

@@ -263,8 +263,10 @@ class Planner:
         # the SQP from each stored solution first (a few ms each), then IPOPT: from the previous one,
         # else cold from the LQ guess (where the library's start state is far from this one, cold IPOPT
         # beat warm IPOPT from the library: walk requests, 24 against 78 ms CPU median, the same optima)
-        tries = [("hint-sqp", hint)] if hint is not None else []
-        tries += [("previous-sqp", recent)] if recent is not None else []
+        # a near start (a hint, the nearest recent solution) first with its own multipliers from the first
+        # iteration, then with the cost's Hessian first (each converges where the other fails, docs/planner.md)
+        tries = [("hint-sqp=", hint), ("hint-sqp", hint)] if hint is not None else []
+        tries += [("previous-sqp=", recent), ("previous-sqp", recent)] if recent is not None else []
         tries += [("library-sqp", start), ("continuation-sqp", start)] if start is not None else []
         tries += [("previous", recent)] if recent is not None else []
         if start is not None:
@@ -300,6 +302,8 @@ class Planner:
                 tries += [("neighbour*", s) for s in self._neighbours(key, start)]
                 continue
             how = how.rstrip("*")
+            exact_first = how.endswith("=")
+            how = how.rstrip("=")
             sqp_only = how.endswith("-sqp")
             how = how.removesuffix("-sqp")
             if sqp_only and not SQP_ENABLED:
@@ -309,7 +313,7 @@ class Planner:
                 stages = SQP_STAGES if how == "continuation" else 1
                 if stages > 1 and sol.ball is None and inc:
                     sol = replace(sol, ball=self._scenario_ball(key))
-                fast = self._try_sqp(sqp, p, (lbg, ubg, lbx, ubx), sol, stages)
+                fast = self._try_sqp(sqp, p, (lbg, ubg, lbx, ubx), sol, stages, exact_first)
                 total_ms, cpu_ms = total_ms + fast[1], cpu_ms + fast[2]
                 if fast[0] is not None:
                     out, stats, w, evaluated, viol = fast[0]
@@ -414,7 +418,7 @@ class Planner:
                                        and np.allclose(self.hand.b_touchdown, robot.b_touchdown))
         return self._is_robot_hand
 
-    def _try_sqp(self, sqp: Sqp, p, bounds, sol: Solution, stages: int = 1) -> tuple:
+    def _try_sqp(self, sqp: Sqp, p, bounds, sol: Solution, stages: int = 1, exact_first: bool = False) -> tuple:
         """The SQP from a stored solution: ((out, stats, w, evaluated, violation) or None, wall ms, CPU ms).
         None when it does not converge or its result breaks a row by more than TOL: IPOPT then
         starts from the same solution. With `stages` > 1 the start state is walked over from the
@@ -433,7 +437,7 @@ class Planner:
                 ball_i = sol.ball + (p[NZ:NZ + 6] - sol.ball) / (stages - i + 1)
                 p_i[NZ:NZ + 6] = ball_i
             args = self._warm_args(sol, p_i)
-            res = sqp.solve(p_i, bounds, args["x0"], sol.lam_g, sol.lam_x)
+            res = sqp.solve(p_i, bounds, args["x0"], sol.lam_g, sol.lam_x, exact_first=exact_first)
             if res is None:
                 break
             sol = Solution(res.w, res.lam_g, res.lam_x, p_i[:NZ].copy(), ball_i)

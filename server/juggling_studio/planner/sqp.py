@@ -50,6 +50,7 @@ COMPL_TOL = 1e-7            # |multiplier| x slack
 RHO = (0.0, 1e-2, 1.0, 1e2, 1e4)   # penalties tried in turn until the condensed Hessian is convex
 BIG = 1e30                  # DAQP's infinity
 ACTIVE = 1e-9               # |multiplier| above which a row counts as active
+WARM_ACTIVE = 1e-6          # the same for a warm start's multipliers (relative; IPOPT's inactive rows: ~1e-8)
 CLIP_FLOOR = 1e-2           # the cost's condensed Hessian's smallest eigenvalue is 0.0134
 NEAR = 5.0                  # rad/s^2 (u units): rows farther from their bounds are left out of the QP
 EQUALITY, INEQUALITY = 5, 0  # DAQP's constraint senses
@@ -157,7 +158,9 @@ class Sqp:
         return self.c.hf_u + s.T @ (h @ s)
 
     def solve(self, p: np.ndarray, bounds, w0: np.ndarray, lam_g0: np.ndarray | None,
-              lam_x0: np.ndarray | None) -> SqpResult | None:
+              lam_x0: np.ndarray | None, exact_first: bool = False) -> SqpResult | None:
+        """`exact_first`: the first iteration too uses the Lagrangian Hessian at the warm start's multipliers
+        and its active set (for a warm start of nearly this very problem, whose multipliers fit it)."""
         c = self.c
         self.why, self.trace = "", []   # diagnostics of the last solve: why it gave up, |step|, violation
         lbg, ubg, lbx, ubx = bounds
@@ -174,6 +177,12 @@ class Sqp:
         u = w0[c.uidx].copy()
         lam_t = np.zeros(len(lbt)) if lam_g0 is None else lam_g0[self.n_dyn:].copy()
         lam_q = np.concatenate([lam_t[rows], np.zeros(len(yrows)) if lam_x0 is None else lam_x0[yrows]])
+        if exact_first:
+            # an interior-point start (IPOPT's) has small multipliers on every inactive row: they are no
+            # active set (taken as one, the first steps were 20-150 rad/s^2 for a 1e-4 change of start)
+            noise = WARM_ACTIVE * max(1.0, float(np.max(np.abs(lam_q), initial=0.0)))
+            lam_q[np.abs(lam_q) <= noise] = 0.0
+            lam_t[rows] = lam_q[:nr]
         for it in range(MAX_ITER_CONVERGING):
             if it >= MAX_ITER and not _contracting(self.trace):
                 break
@@ -190,13 +199,13 @@ class Sqp:
             eq = lo == hi
             if it > 0 and self._kkt_ok(a, lo, hi, lam_q, grad_u):
                 return self._result(u, p, lam_t, lam_q[nr:], yrows, it, (w, jt, grad_w))
-            if it == 0:
+            if it == 0 and not exact_first:
                 hu, expect = c.hf_u, eq
             else:
                 hu, expect = self._hessian_u(w, p, lam_t), eq | (np.abs(lam_q) > ACTIVE)
             target = np.where(lam_q > 0, hi, lo)
             h, f, rho0, chol = _convexify(hu, grad_u, a[expect], target[expect], rho0)
-            step = _working_set_step(chol, f, a, lo, hi, expect, target, lam_q) if it > 0 else None
+            step = _working_set_step(chol, f, a, lo, hi, expect, target, lam_q) if it > 0 or exact_first else None
             if step is None:
                 step = _qp(h, f, a, lo, hi, eq | expect)
                 if step is None:
