@@ -52,6 +52,9 @@ SQP_ENABLED = True
 RECENT_KEPT = 4             # solutions kept per triple as warm starts (the newest first)
 # start-state distance for picking one of them: q (rad), qd (rad/s) and qdd (rad/s^2) of typical spread
 Z0_SCALE = np.array([1.0] * 4 + [0.2] * 4 + [0.02] * 4)
+EXACT_FIRST_NEAR = 0.15     # scaled start-state distance below which a stored solution's own multipliers start the
+                            # SQP (walks' nearest recent: median 0.06; the library's nominal starts: ~0.4, where the
+                            # exact first iteration's Hessian costs more than it saves, docs/planner.md)
 OTHERS_RADIUS = 1.0         # other balls farther than this from the hand's region all cycle are ignored
 
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -266,7 +269,11 @@ class Planner:
         # a near start (a hint, the nearest recent solution) first with its own multipliers from the first
         # iteration, then with the cost's Hessian first (each converges where the other fails, docs/planner.md)
         tries = [("hint-sqp=", hint), ("hint-sqp", hint)] if hint is not None else []
-        tries += [("previous-sqp=", recent), ("previous-sqp", recent)] if recent is not None else []
+        if recent is not None:
+            near = float(np.sqrt(np.sum(((recent.z0 - p[:NZ]) * Z0_SCALE) ** 2))) < EXACT_FIRST_NEAR
+            # near: the start's own multipliers first; far: the cost's Hessian first (cheaper where both converge)
+            tries += [("previous-sqp=", recent), ("previous-sqp", recent)] if near else \
+                [("previous-sqp", recent), ("previous-sqp=", recent)]
         tries += [("library-sqp", start), ("continuation-sqp", start)] if start is not None else []
         tries += [("previous", recent)] if recent is not None else []
         if start is not None:
