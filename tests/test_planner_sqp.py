@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+from pathlib import Path
 import time
 
 import casadi as ca
@@ -180,3 +181,60 @@ def test_uncompiled_planner_plans_at_once(tmp_path, monkeypatch, hands) -> None:
     assert again.success and again.status == "SQP_Converged"
     assert again.x[-1] == pytest.approx(first.x[-1], abs=1e-6)
     assert pl.library and NZ == 12
+
+
+RECORDED_222 = Path(__file__).parent / "data" / "walk_seed77_2_2_2_first_qp_infeasible.json"
+
+
+def _first_qp_feasible(planner: Planner, req: CycleRequest, sol, leave_out: str | None = None) -> bool:
+    """Whether the SQP's first QP from `sol` (the cost's Hessian, every row linearised) has a solution,
+    optionally with one constraint's rows left out."""
+    import daqp
+
+    ctx, p, _ = planner.context(req)
+    lbg, ubg, lbx, ubx = planner.problem.bounds(ctx, constraint_names(req.preset, req.disabled))
+    s, c = planner._sqp, planner._sqp.c
+    u = planner._warm_args(sol, p)["x0"][c.uidx]
+    w = c.w_of(u, p[:NZ])
+    g, jt = s._jacobian(w, p)
+    grad_u = c.St @ s._grad(w, p)[1].copy()
+    lbt, ubt = lbg[s.n_dyn:], ubg[s.n_dyn:]
+    rows = np.flatnonzero(np.isfinite(lbt) | np.isfinite(ubt))
+    yrows = np.flatnonzero(np.isfinite(lbx) | np.isfinite(ubx))
+    name = {b.start - s.n_dyn + j: b.constraint.name for b in planner.problem.blocks for j in range(b.constraint.dim)}
+    keep = np.array([name.get(r) != leave_out for r in rows] + [True] * len(yrows))
+    a = np.vstack([(jt @ c.S)[rows], c.S[yrows]])[keep]
+    lo = np.concatenate([lbt[rows] - g[rows], lbx[yrows] - w[yrows]])[keep]
+    hi = np.concatenate([ubt[rows] - g[rows], ubx[yrows] - w[yrows]])[keep]
+    lo[~np.isfinite(lo)], hi[~np.isfinite(hi)] = -1e30, 1e30
+    sense = np.where(lo == hi, 5, 0).astype(np.int32)
+    return daqp.solve(c.hf_u, grad_u, np.ascontiguousarray(a), hi, lo, sense)[2] >= 1
+
+
+@pytest.mark.slow
+def test_recorded_2_2_2_is_planned_and_its_first_qp_conflict_is_9_against_the_catch(hands) -> None:
+    """A recorded (2, 2, 2) from a walk (the mode behind most IPOPT plans of walks, docs/planner.md): the chain
+    plans it within 1e-6. From the library's solution the first QP is infeasible, and only leaving out
+    premature-contact (9) or the catch rows makes it feasible: the just-released 2 is also the incoming ball.
+    A fix of that mode changes the second half of this test on purpose."""
+    import json
+
+    from juggling_studio.planner import BallArc
+
+    d = json.loads(RECORDED_222.read_text())
+    arc = lambda a: BallArc(a["t"], np.array(a["p"]), np.array(a["v"]))  # noqa: E731
+    req = CycleRequest(d["side"], np.array(d["q0"]), np.array(d["qd0"]), np.array(d["qdd0"]), d["prev_throw"],
+                       d["next_throw"], arc(d["incoming"]), [arc(a) for a in d["others"]],
+                       incoming_throw=d["incoming_throw"])
+    planner = default_planner(d["side"])
+    if (2, 2, 2, "full", ()) not in planner.library:   # the library's entry: solved from the nominal start
+        sc = scenarios()[(2, 2, 2)]
+        inc, others = ball_arcs(sc, hands, d["side"])
+        planner.plan(CycleRequest(d["side"], *planner.nominal_start(2), 2, 2, inc, others, incoming_throw=2), warm="lq")
+    lib = planner.library[(2, 2, 2, "full", ())]
+    assert not _first_qp_feasible(planner, req, lib)
+    assert _first_qp_feasible(planner, req, lib, leave_out="premature-contact")
+    assert not _first_qp_feasible(planner, req, lib, leave_out="roll-out")
+    planner.recent.clear()
+    plan = planner.plan(req)
+    assert plan.success and plan.max_violation <= 1e-6, (plan.status, plan.max_violation)
