@@ -270,7 +270,7 @@ class Planner:
         # iteration, then with the cost's Hessian first (each converges where the other fails, docs/planner.md)
         tries = [("hint-sqp=", hint), ("hint-sqp", hint)] if hint is not None else []
         if recent is not None:
-            near = float(np.sqrt(np.sum(((recent.z0 - p[:NZ]) * Z0_SCALE) ** 2))) < EXACT_FIRST_NEAR
+            near = _start_distance2(recent, p[:NZ]) < EXACT_FIRST_NEAR ** 2
             # near: the start's own multipliers first; far: the cost's Hessian first (cheaper where both converge)
             tries += [("previous-sqp=", recent), ("previous-sqp", recent)] if near else \
                 [("previous-sqp", recent), ("previous-sqp=", recent)]
@@ -388,7 +388,7 @@ class Planner:
         sols = self.recent.get(key)
         if not sols:
             return None
-        return min(sols, key=lambda s: float(np.sum(((s.z0 - z0) * Z0_SCALE) ** 2)))
+        return min(sols, key=lambda s: _start_distance2(s, z0))
 
     def _evaluate(self, w: np.ndarray, p: np.ndarray) -> list[np.ndarray]:
         """The problem's rows and hand trajectory at w (`Problem.evaluate`), through CasADi's buffers: a
@@ -591,6 +591,11 @@ class Planner:
             failed = {k: status for k, status in self.failed.items() if is_sync_key(k) == which}
             if entries or failed or not which:
                 save_entries(self._library_file(which), entries, failed)
+
+
+def _start_distance2(sol: Solution, z0: np.ndarray) -> float:
+    """Squared scaled distance (Z0_SCALE) between a stored solution's start state and z0."""
+    return float(np.sum(((sol.z0 - z0) * Z0_SCALE) ** 2))
 
 
 @functools.lru_cache(maxsize=2)

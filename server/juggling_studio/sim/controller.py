@@ -58,8 +58,11 @@ class ComputedTorque:
         self.after_step: Callable[[mujoco.MjData], None] | None = None  # called after each step (ball contacts)
         # the same loop compiled (sim/step_loop.c); None: loop in Python (no compiler, or forced)
         self._c_loop = run_block_fn()
-        self._c_args = (scene.model._address, data._address)
         self._worst = np.zeros(1)
+        # the fixed arguments of every call, converted once (a ctypes pointer costs microseconds)
+        self._c_args = (scene.model._address, data._address)
+        self._c_scratch = (as_ptr(self._vec), as_ptr(self._res))
+        self._c_worst = as_ptr(self._worst)
 
     def run(self, q_ref: np.ndarray, qd_ref: np.ndarray, qdd_ref: np.ndarray, track: bool = False) -> None:
         """Advance len(q_ref) physics steps, one reference row per step.
@@ -108,8 +111,8 @@ class ComputedTorque:
         rec = np.empty((n, sc.model.nu)) if self.record is not None else None
         self._worst[0] = self.max_error
         self._c_loop(*self._c_args, as_ptr(ff), as_ptr(q_ref), n, ff.shape[1], self.kp, self.kd,
-                     sc.qpos_slice.start, sc.dof_slice.start, sc.act_slice.start, as_ptr(self._vec),
-                     as_ptr(self._res), as_ptr(rec), int(track), as_ptr(self._worst))
+                     sc.qpos_slice.start, sc.dof_slice.start, sc.act_slice.start, *self._c_scratch,
+                     as_ptr(rec), int(track), self._c_worst)
         self.max_error = float(self._worst[0])
         if rec is not None:
             self.record.extend(rec)
