@@ -18,16 +18,22 @@ import asyncio
 import gzip
 import json
 import multiprocessing
+import logging
+import os
 import threading
+import time
 from collections import OrderedDict
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from multiprocessing.connection import wait
 from typing import Any, Callable, NamedTuple
 
 from fastapi import HTTPException
 from fastapi.responses import Response
 
 from juggling_studio.siteswap.errors import SiteswapError
+
+log = logging.getLogger(__name__)
 
 MAX_WAITING = 256
 """Distinct computations that may wait for the pool; more are answered 503 (a burst of 50 fits)."""
@@ -147,8 +153,41 @@ class HeavyPool:
             return
         workers = list(getattr(executor, "_processes", {}).values())
         executor.shutdown(wait=False, cancel_futures=True)
-        for worker in workers:
-            worker.join(timeout=2.0)
-            if worker.is_alive():
-                worker.terminate()
-                worker.join(timeout=2.0)
+        stop_processes(workers)
+
+
+def stop_processes(workers: list, grace: float = 5.0) -> list:
+    """Let `workers` exit, then SIGTERM, then SIGKILL what is left; returns the ones still running (none unless
+    the kernel cannot kill them). `Process.is_alive` can answer True for a process the executor's own thread has
+    just reaped, and a worker closes its sentinel before it has unloaded its libraries (seconds on a loaded
+    machine), so each step waits on pidfds: readable once the process has ended, whoever reaps it."""
+    handles = {id(w): _exit_handle(w) for w in workers}
+    pending = [w for w in workers if handles[id(w)] is not None]
+    try:
+        for step, patience in ((None, grace), ("terminate", 3.0), ("kill", 5.0)):
+            for worker in pending if step else ():
+                getattr(worker, step)()
+            deadline = time.monotonic() + patience
+            while pending and (left := deadline - time.monotonic()) > 0:
+                ready = set(wait([handles[id(w)] for w in pending], left))
+                pending = [w for w in pending if handles[id(w)] not in ready]
+            if not pending:
+                break
+            log.warning("the computing process did not stop %s; %s", "by itself" if step is None else f"after {step}",
+                        "killing it" if step != "kill" else "giving up")
+    finally:
+        for handle in handles.values():
+            if isinstance(handle, int):
+                os.close(handle)
+    return pending
+
+
+def _exit_handle(worker: Any) -> Any:
+    """What `wait` can wait on for the end of `worker`: a pidfd, the sentinel where there are none (not Linux),
+    None if the process is already gone."""
+    if not hasattr(os, "pidfd_open"):
+        return worker.sentinel
+    try:
+        return os.pidfd_open(worker.pid)
+    except ProcessLookupError:
+        return None
