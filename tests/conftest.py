@@ -103,6 +103,16 @@ def planner_ready() -> None:
     Juggler().start("3")
 
 
+@pytest.fixture(scope="session")
+def sync_planner_ready(planner_ready: None) -> None:
+    """The same for sync patterns: their warm-start libraries are built at the first sync plan on a machine
+    (a minute or more on a loaded core), which a studio's first sync switch would otherwise wait for."""
+    from juggling_studio.sim.juggler import SIDES, default_planner_factory
+
+    make = default_planner_factory("full", sync=True)   # builds the sync triples once and saves them
+    assert all(make(side).has_sync_library("full") for side in SIDES)
+
+
 @pytest.fixture(scope="module")
 def live_studio(tmp_path_factory: pytest.TempPathFactory, planner_ready: None) -> Iterator[Studio]:
     """One studio with the live view, shared by a module's tests (starting one costs seconds)."""

@@ -22,7 +22,7 @@ pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")
-def shared_page(browser, studio):  # noqa: F811
+def shared_page(browser, studio, sync_planner_ready):  # noqa: F811
     page = open_page(browser, studio)
     yield page
     page.close()
