@@ -27,19 +27,15 @@ from juggling_studio.planner.constraints import (
 from juggling_studio.planner.compile import build_in_background, compiled_library, library_path, note_ready
 from juggling_studio.planner.hand import HandModel, from_robot
 from juggling_studio.planner.errors import PlanningError
+from juggling_studio.planner.library_store import WarmStartStore, start_distance2
 from juggling_studio.planner.lq_guess import LQGuess
-from juggling_studio.planner.warm_starts import (
-    Solution, bounds_hash, is_sync_key, load_entries, load_failures, problem_hash, save_entries, triple_distance,
-)
+from juggling_studio.planner.warm_starts import Solution, bounds_hash, is_sync_key, problem_hash
 from juggling_studio.planner.plan import ConstraintRecord, Plan
 from juggling_studio.planner.problem import BLOCKS, NP, NZ, P_DIR, P_NOMINAL, Problem
 from juggling_studio.planner.sqp import Buffered, Sqp
 from juggling_studio.planner.timing import (
     ALL_THROWS, BEAT, DEFAULT_GRID, GRAVITY, H, KNOT_TIMES, THROW_HEIGHTS, T_TD, VACANT_KNOTS, Grid,
 )
-from juggling_studio.paths import cache_dir
-from juggling_studio.robot.switches import crossing_geometry_key
-from juggling_studio.siteswap.throws import throw_height
 
 _Solution = Solution        # the name checkpoints written before warm_starts.py pickled it under
 VALID_THROWS = ALL_THROWS   # 0, 2..9, the crossing evens "2x".."8x" of sync patterns, the straight odds "5s"
@@ -50,8 +46,6 @@ TOL = 1e-6                  # largest constraint violation of a successful plan 
 # library's), whose active set is (nearly) the one sought; the fallbacks are IPOPT's. False: IPOPT only.
 SQP_ENABLED = True
 RECENT_KEPT = 4             # solutions kept per triple as warm starts (the newest first)
-# start-state distance for picking one of them: q (rad), qd (rad/s) and qdd (rad/s^2) of typical spread
-Z0_SCALE = np.array([1.0] * 4 + [0.2] * 4 + [0.02] * 4)
 EXACT_FIRST_NEAR = 0.15     # scaled start-state distance below which a stored solution's own multipliers start the
                             # SQP (walks' nearest recent: median 0.06; the library's nominal starts: ~0.4, where the
                             # exact first iteration's Hessian costs more than it saves, docs/planner.md)
@@ -96,7 +90,7 @@ def _vec(name: str, v, n: int) -> np.ndarray:
     return a
 
 
-class Planner:
+class Planner(WarmStartStore):
     """One hand's planner: the compiled solver, the LQ guess and the warm-start library."""
 
     def __init__(self, side: str, hand: HandModel | None = None, compiled: bool | str | None = None,
@@ -270,7 +264,7 @@ class Planner:
         # iteration, then with the cost's Hessian first (each converges where the other fails, docs/planner.md)
         tries = [("hint-sqp=", hint), ("hint-sqp", hint)] if hint is not None else []
         if recent is not None:
-            near = _start_distance2(recent, p[:NZ]) < EXACT_FIRST_NEAR ** 2
+            near = start_distance2(recent, p[:NZ]) < EXACT_FIRST_NEAR ** 2
             # near: the start's own multipliers first; far: the cost's Hessian first (cheaper where both converge)
             tries += [("previous-sqp=", recent), ("previous-sqp", recent)] if near else \
                 [("previous-sqp", recent), ("previous-sqp=", recent)]
@@ -360,36 +354,6 @@ class Planner:
         plan = between_knots.check_and_repair(self, req, plan)   # every ball vs the funnel between knots
         return plan
 
-    def _seed_triple(self, req: CycleRequest, inc) -> None:
-        """Solve a triple from its nominal start (the previous throw's ideal takeoff, the incoming ball on its
-        nominal arc, no other balls) from the LQ guess and save it as the library's warm start; a run goes on
-        as if it had loaded it (its own solution is not among the recent ones)."""
-        from juggling_studio.robot import switches
-        from juggling_studio.siteswap.timing import Timing
-
-        arc = None
-        if inc:
-            thrower = switches.thrower_side(self.side, inc)
-            arc = BallArc(T_TD - Timing().flight_time(throw_height(inc)), switches.takeoff_pos(thrower, inc),
-                          switches.takeoff_velocity(thrower, inc))
-        q0, qd0, qdd0 = self.nominal_start(req.prev_throw)
-        recent, self.recent = self.recent, {}
-        try:
-            self.plan(CycleRequest(self.side, q0, qd0, qdd0, req.prev_throw, req.next_throw, arc, [],
-                                   preset=req.preset, disabled=req.disabled, incoming_throw=inc or None), warm="lq")
-        finally:
-            self.recent = recent
-        self.save_library()
-
-    def _nearest_recent(self, key: tuple, z0: np.ndarray) -> Solution | None:
-        """Of the triple's last RECENT_KEPT solutions, the one solved from the start state nearest this
-        one: the start states of one triple differ from cycle to cycle (the previous plan's end), and
-        the SQP converges from near ones (walk requests the newest one failed on: docs/planner.md)."""
-        sols = self.recent.get(key)
-        if not sols:
-            return None
-        return min(sols, key=lambda s: _start_distance2(s, z0))
-
     def _evaluate(self, w: np.ndarray, p: np.ndarray) -> list[np.ndarray]:
         """The problem's rows and hand trajectory at w (`Problem.evaluate`), through CasADi's buffers: a
         third of the time of its DM outputs (every output is dense)."""
@@ -398,32 +362,6 @@ class Planner:
             self._eval_buf = (Buffered(f), [f.sparsity_out(i).size() for i in range(f.n_out())])
         buf, shapes = self._eval_buf
         return [o.reshape(shape, order="F").copy() for o, shape in zip(buf(w, p), shapes)]
-
-    def _scenario_ball(self, key: tuple) -> np.ndarray | None:
-        """The incoming ball (b, v at t = 0) a library entry of a vanilla triple was solved for: its
-        scenario's, all throws ideal (bench.build_library), for entries stored without it. None for a
-        sync triple or a hand that is not the robot's."""
-        if key[:3] not in self._scenario_balls:
-            from juggling_studio.planner.scenarios import ball_arcs, scenarios
-
-            vanilla = not is_sync_key(key) and self.problem.grid.is_default   # the scenarios are 0.48 s cycles
-            sc = scenarios().get(key[:3]) if vanilla else None
-            ball = None
-            if sc is not None and self._robot_hands():
-                other = "left" if self.side == "right" else "right"
-                inc, _ = ball_arcs(sc, {self.side: self.hand, other: _robot_hand(other)}, self.side)
-                ball = None if inc is None else np.concatenate(inc.at(0.0))
-            self._scenario_balls[key[:3]] = ball
-        return self._scenario_balls[key[:3]]
-
-    def _robot_hands(self) -> bool:
-        """Whether this planner's hand is the robot's (then the scenarios' balls are its library's)."""
-        if self._is_robot_hand is None:
-            robot = _robot_hand(self.side)
-            self._is_robot_hand = bool(self.hand.fingerprint() == robot.fingerprint()
-                                       and np.allclose(self.hand.b_takeoff, robot.b_takeoff)
-                                       and np.allclose(self.hand.b_touchdown, robot.b_touchdown))
-        return self._is_robot_hand
 
     def _try_sqp(self, sqp: Sqp, p, bounds, sol: Solution, stages: int = 1, exact_first: bool = False) -> tuple:
         """The SQP from a stored solution: ((out, stats, w, evaluated, violation) or None, wall ms, CPU ms).
@@ -473,17 +411,12 @@ class Planner:
         ems = 1e3 * sum(v for k, v in solver.stats().items() if k.startswith("t_wall_nlp_"))
         return out, ms, cms, ems
 
-    def _neighbours(self, key: tuple, skip, n: int = 3) -> list[Solution]:
-        """Library solutions of the nearest other triples of the same preset (a homotopy seed when
-        the LQ guess fails: e.g. 2-then-8 solves from 2-then-7's solution). A vanilla triple's are
-        vanilla triples only (as before the sync throws came); a sync triple's any, by height and crossing."""
-        sync = is_sync_key(key)
-        # the same switches first; then the preset's others (an approach repair's key, with pre-touchdown off, has
-        # next to no entries of its own: the library is built with every constraint of the preset on)
-        near = sorted(((k[4:] != key[4:], triple_distance(k, key), k)
-                       for k in self.library if k[3] == key[3] and k != key
-                       and (k[1] == 0) == (key[1] == 0) and (sync or not is_sync_key(k))), key=lambda t: t[:2])
-        return [self.library[k] for *_, k in near[:n] if self.library[k] is not skip]
+    def nominal_start(self, throw: int, takeoff: BallArc | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The joint state at the end of an ideal throw (or at rest for a 0-throw); `takeoff`: a placed
+        throw's takeoff point and velocity (default: the hand's nominal ones)."""
+        if takeoff is None or throw == 0:
+            return self._lq.terminal(self.hand, throw)
+        return self._lq.terminal_at(self.hand, throw, np.asarray(takeoff.p, float), np.asarray(takeoff.v, float))
 
     @staticmethod
     def _violation(w, g, lbg, ubg, lbx, ubx) -> float:
@@ -524,84 +457,6 @@ class Planner:
                 rec.steps.append(b.k)
                 rec.margins.append(m)
         return [by_name[c.name] for c in self.problem.constraints if c.name in by_name]
-
-    # ---- warm-start library ------------------------------------------------------------------
-    @property
-    def library(self) -> dict[tuple, Solution]:
-        """(prev, incoming, next, preset, disabled) -> solution from the nominal start state."""
-        return self._library
-
-    @library.setter
-    def library(self, value: dict) -> None:
-        """Replacing the library (a session restoring a snapshot) also forgets the recent solutions,
-        so a run depends only on the library it starts from."""
-        self._library = value
-        self.recent = {}
-
-    def _build_library(self, preset: str, sync: bool = False) -> None:
-        """Solve every throw triple of `preset` (cold, ~15 s) and save; see `bench.build_library`."""
-        self.auto_library = False
-        self.build_library(preset, sync)
-
-    def build_library(self, preset: str, sync: bool = False) -> None:
-        """The library's missing entries of `preset`: the vanilla triples, or with `sync` the sync ones."""
-        from juggling_studio.planner.bench import build_library
-
-        hands = {s: (self.hand if s == self.side else from_robot(s)) for s in ("left", "right")}
-        # The build's own solutions (from the nominal start) must not become the run's warm starts: a run
-        # that builds the library mid-way then goes on exactly as one that loaded it from the cache.
-        recent, self.recent = self.recent, {}
-        try:
-            build_library(self, hands, preset, sync=sync)
-        finally:
-            self.recent = recent
-
-    def has_sync_library(self, preset: str) -> bool:
-        """Whether the library holds the sync triples of `preset` (a sync run builds them first)."""
-        from juggling_studio.planner.sync_scenarios import sync_scenarios
-
-        return all((*k, preset, ()) in self.library for k in sync_scenarios(self.side))
-
-    def nominal_start(self, throw: int, takeoff: BallArc | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The joint state at the end of an ideal throw (or at rest for a 0-throw); `takeoff`: a placed
-        throw's takeoff point and velocity (default: the hand's nominal ones)."""
-        if takeoff is None or throw == 0:
-            return self._lq.terminal(self.hand, throw)
-        return self._lq.terminal_at(self.hand, throw, np.asarray(takeoff.p, float), np.asarray(takeoff.v, float))
-
-    def _library_file(self, sync: bool = False):
-        """The vanilla triples' file, or the sync triples' (those with a crossing even): apart, so that
-        code that knows no crossing evens never reads one; the sync file's name carries the crossing
-        geometry and the sync-only bounds its solutions were made for."""
-        if sync:
-            tag = f"{crossing_geometry_key()}{bounds_hash(sync_only=True)}"
-            return cache_dir() / "planner" / f"library_sync{tag}_{self._library_key}.npz"
-        return cache_dir() / "planner" / f"library_{self._library_key}.npz"
-
-    def _load_library(self) -> None:
-        for sync in (False, True):   # vanilla first: the vanilla entries keep their order in the dict
-            self.library.update(load_entries(self._library_file(sync)))
-            self.failed.update(load_failures(self._library_file(sync)))
-
-    def save_library(self, sync: bool | None = None) -> None:
-        """Write the vanilla triples' file, the sync triples' (`sync`), or both (None). A sync build writes
-        the sync file only: the vanilla file, which other code versions read too, stays as it was."""
-        for which in ((False, True) if sync is None else (sync,)):
-            entries = {k: sol for k, sol in self.library.items() if is_sync_key(k) == which}
-            failed = {k: status for k, status in self.failed.items() if is_sync_key(k) == which}
-            if entries or failed or not which:
-                save_entries(self._library_file(which), entries, failed)
-
-
-def _start_distance2(sol: Solution, z0: np.ndarray) -> float:
-    """Squared scaled distance (Z0_SCALE) between a stored solution's start state and z0."""
-    return float(np.sum(((sol.z0 - z0) * Z0_SCALE) ** 2))
-
-
-@functools.lru_cache(maxsize=2)
-def _robot_hand(side: str) -> HandModel:
-    return from_robot(side)
-
 
 @functools.lru_cache(maxsize=2)
 def default_planner(side: str) -> Planner:
