@@ -8,8 +8,10 @@ in milliseconds, and any change of a constraint, the kinematics or CasADi itself
 from __future__ import annotations
 
 import fcntl
+import functools
 import hashlib
 import os
+import platform
 import queue
 import subprocess
 import tempfile
@@ -23,6 +25,19 @@ import casadi as ca
 from juggling_studio.paths import cache_dir
 
 CFLAGS = ("-O1", "-fPIC", "-shared", "-march=native")
+
+
+@functools.lru_cache(maxsize=1)
+def cpu_key() -> str:
+    """The instruction sets `-march=native` compiles for (the CPU's flags): a library built on one machine is
+    never loaded on another whose CPU lacks them (an illegal instruction, on a cache shared by Ray nodes or
+    copied between machines); and a run's last bits, which differ with them, are those of its own kind of CPU."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = next((line.split(":", 1)[1] for line in f if line.startswith(("flags", "Features"))), "")
+    except OSError:
+        flags = ""
+    return platform.machine() + " " + " ".join(sorted(flags.split()))
 
 
 def _build(c_file: Path, so_file: Path) -> None:
@@ -44,9 +59,10 @@ def _prune(folder: Path, name: str, keep: int = 3) -> None:
 
 def library_path(name: str, plugin: str, nlp: dict) -> Path:
     """Where the compiled library of this problem is (or will be). The key hashes the serialized problem
-    (cheap: no Hessian is built), the plugin, CasADi's version and the compiler flags."""
+    (cheap: no Hessian is built), the plugin, CasADi's version, the compiler flags and the CPU's (`cpu_key`)."""
     fn = ca.Function("key", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]])
-    key = hashlib.sha256((fn.serialize() + plugin + ca.__version__ + " ".join(CFLAGS)).encode()).hexdigest()[:20]
+    text = fn.serialize() + plugin + ca.__version__ + " ".join(CFLAGS) + cpu_key()
+    key = hashlib.sha256(text.encode()).hexdigest()[:20]
     return cache_dir() / "planner" / f"{name}_{key}.so"
 
 
