@@ -5,12 +5,12 @@ set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 src=${LONG_RUNS:-/work/walks}/campaigns/results/campaigns.sqlite
 python3 - "$src" "$repo/runs/campaigns/campaigns.sqlite" <<'PY'
-import sqlite3, sys, os
+import os, sqlite3, sys
 src, dst = sys.argv[1:]
 tmp = dst + ".tmp"
-with sqlite3.connect(src) as a, sqlite3.connect(tmp) as b:
-    a.backup(b)
-b.close()
+a, b = sqlite3.connect(src), sqlite3.connect(tmp)
+a.backup(b)
+a.close(); b.close()
 os.replace(tmp, dst)
 PY
 ls -la "$repo/runs/campaigns"
